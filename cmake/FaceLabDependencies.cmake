@@ -1,0 +1,13 @@
+# Every third-party package FaceLab builds against, as Debian 12 ships it (scripts/setup.sh installs them).
+find_package(OpenCL REQUIRED)
+find_package(OpenCLHeaders REQUIRED)      # must precede OpenCLHeadersCpp (its config depends on it)
+find_package(OpenCLHeadersCpp REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(nlohmann_json REQUIRED)
+find_package(OpenMesh REQUIRED)           # no version file in Debian's package: never ask for a version
+find_package(OpenImageIO REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(Threads REQUIRED)
+if(FACELAB_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()

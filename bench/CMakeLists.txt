@@ -1,1 +1,18 @@
-# placeholder
+# Benchmarks: not part of ctest. Each prints a table and writes a JSON report (bench/reports/ holds the
+# committed ones). Run them with scripts/bench.sh, which builds them in Release and names the machine.
+add_library(facelab_bench_support STATIC support/report.cpp)
+target_include_directories(facelab_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(facelab_bench_support PUBLIC facelab_core)
+
+# facelab_add_bench(<name> SOURCES <cpp>... LIBS <targets>...)
+function(facelab_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} facelab_bench_support)
+endfunction()
+
+foreach(dir rig_load rig_eval)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

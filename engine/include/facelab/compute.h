@@ -1,0 +1,75 @@
+// OpenCL devices, contexts, queues and the program cache (DESIGN.md §9): device discovery and selection,
+// programs built from the embedded kernel sources and cached per device, driver, options and source.
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CL/opencl.hpp>
+
+namespace facelab::compute {
+
+struct DeviceInfo {
+  int index = 0;                 // position in list_devices(): what `--device N` selects
+  std::string platform;          // platform name ("Portable Computing Language")
+  std::string name;              // device name
+  std::string vendor;
+  std::string version;           // CL_DEVICE_VERSION
+  std::string driver_version;    // CL_DRIVER_VERSION
+  std::string opencl_c_version;  // CL_DEVICE_OPENCL_C_VERSION
+  std::string uuid;              // cl_khr_device_uuid as 32 hex digits, empty when not reported
+  bool is_gpu = false;
+  unsigned compute_units = 0;
+  std::size_t global_memory = 0, local_memory = 0, max_work_group_size = 0;
+  bool fp64 = false;
+  bool int64_base_atomics = false, int64_extended_atomics = false;
+  cl::Device device;
+};
+
+// Every device of every platform. Throws Error(kDevice) when there is none, saying that PoCL reports zero
+// devices when its cache directory (POCL_CACHE_DIR, else $HOME/.cache/pocl) cannot be created.
+std::vector<DeviceInfo> list_devices();
+
+// `spec`: a device index, a UUID, or a case-insensitive substring of "platform device" names; empty means
+// $FACELAB_DEVICE, and when that is unset too, the GPU with the most compute units, else the first CPU.
+// Throws Error(kUsage) listing the devices when nothing matches.
+DeviceInfo select_device(const std::string& spec = "");
+
+// A device with its context, an in-order profiling queue and built programs.
+class Context {
+ public:
+  explicit Context(const std::string& device_spec = "");
+  explicit Context(DeviceInfo device);
+
+  const DeviceInfo& device() const { return device_; }
+  const cl::Context& context() const { return context_; }
+  const cl::CommandQueue& queue() const { return queue_; }
+
+  // The program built from the embedded kernel file `file` ("rig.cl") with FaceLab's standard options
+  // (no fast-math, no mad) plus `options`. Built once per context; on disk, binaries are cached under
+  // cache_root()/programs keyed on device, driver, options and source (skipped when POCL_CACHE_DIR is set,
+  // since PoCL caches itself). A failed build throws Error(kKernel) with .kernel(file) and the full log.
+  // FACELAB_DUMP_KERNELS=1 prints each source to stderr before building it.
+  const cl::Program& program(const std::string& file, const std::string& options = "");
+  cl::Kernel kernel(const std::string& file, const std::string& kernel_name,
+                    const std::string& options = "");
+
+ private:
+  DeviceInfo device_;
+  cl::Context context_;
+  cl::CommandQueue queue_;
+  std::map<std::string, cl::Program> programs_;
+};
+
+// Throws Error(kDevice) naming `what` and the OpenCL error name (CL_OUT_OF_RESOURCES, ...) when
+// `status` is not CL_SUCCESS. Pass the kernel name where one is involved.
+void check(cl_int status, const std::string& what, const std::string& kernel = "");
+const char* error_name(cl_int status);
+
+// Milliseconds between an event's CL_PROFILING_COMMAND_START and _END.
+double elapsed_ms(const cl::Event& event);
+
+}  // namespace facelab::compute

@@ -1,0 +1,58 @@
+// Rig evaluation (DESIGN.md §5 geometry): vertices = neutral + identity deltas · α + expression deltas · w,
+// then camera space and projection, for all vertices or a subset, on the device; and its C++ twin.
+#pragma once
+
+#include <vector>
+
+#include "facelab/camera.h"
+#include "facelab/compute.h"
+#include "facelab/rig.h"
+
+namespace facelab {
+
+struct RigCoefficients {
+  std::vector<float> expressions;  // one per rig expression (missing trailing entries are 0)
+  std::vector<float> identity;     // α; shorter than the evaluator's modes means the rest are 0
+};
+
+// Host copies of one evaluation; n = vertex count or subset size, in subset order.
+struct RigEvaluation {
+  std::vector<float> rig_positions;     // n × 3, rig space
+  std::vector<float> camera_positions;  // n × 3, camera space
+  std::vector<float> pixels;            // n × 2, continuous pixel coordinates (distorted when the
+                                        // intrinsics have distortion)
+};
+
+// Holds the rig's neutral and deltas (the first `identity_modes` identity modes) on the device.
+class RigEvaluator {
+ public:
+  RigEvaluator(compute::Context& context, const Rig& rig, int identity_modes);
+
+  // Runs the kernel; `subset` empty means every vertex. Results stay on the device until read().
+  void evaluate(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera,
+                const std::vector<int>& subset = {});
+  RigEvaluation read() const;
+
+  // Device buffers of the last evaluation (float, layouts as RigEvaluation), for the kernels after it.
+  const cl::Buffer& rig_positions() const { return rig_positions_; }
+  const cl::Buffer& camera_positions() const { return camera_positions_; }
+  const cl::Buffer& pixels() const { return pixels_; }
+  int evaluated_count() const { return evaluated_count_; }
+  double last_kernel_ms() const { return last_kernel_ms_; }  // from the event's profiling info
+
+ private:
+  compute::Context& context_;
+  int vertex_count_ = 0, expression_count_ = 0, identity_modes_ = 0;
+  cl::Buffer neutral_, deltas_, coefficients_, subset_;
+  cl::Buffer rig_positions_, camera_positions_, pixels_;
+  cl::Kernel kernel_;
+  int evaluated_count_ = 0;
+  double last_kernel_ms_ = 0;
+};
+
+// The twin: plain single-threaded C++ with the kernel's float arithmetic in the same order.
+RigEvaluation evaluate_rig_twin(const Rig& rig, int identity_modes, const RigCoefficients& coefficients,
+                                const Pose& pose, const Intrinsics& camera,
+                                const std::vector<int>& subset = {});
+
+}  // namespace facelab

@@ -1,1 +1,3 @@
-# placeholder: filled with the CLI
+add_executable(facelab_batch main.cpp arguments.cpp cmd_info.cpp cmd_devices.cpp cmd_rig.cpp)
+target_link_libraries(facelab_batch PRIVATE facelab_engine ${OpenCV_LIBS})
+install(TARGETS facelab_batch RUNTIME DESTINATION bin)

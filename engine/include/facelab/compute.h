@@ -49,11 +49,16 @@ class Context {
   const cl::CommandQueue& queue() const { return queue_; }
 
   // The program built from the embedded kernel file `file` ("rig.cl") with FaceLab's standard options
-  // (no fast-math, no mad) plus `options`. Built once per context; on disk, binaries are cached under
-  // cache_root()/programs keyed on device, driver, options and source (skipped when POCL_CACHE_DIR is set,
-  // since PoCL caches itself). A failed build throws Error(kKernel) with .kernel(file) and the full log.
-  // FACELAB_DUMP_KERNELS=1 prints each source to stderr before building it.
+  // (-cl-std=CL1.2, no fast-math, no mad, correctly rounded division where the device offers it) plus
+  // `options`. Built once per context; on disk, binaries are cached under cache_root()/programs keyed on
+  // device, driver, options and source (skipped when POCL_CACHE_DIR is set, since PoCL caches itself).
+  // A failed build throws Error(kKernel) with .kernel(file) and the full log. FACELAB_DUMP_KERNELS=1 prints
+  // each source to stderr before building it.
   const cl::Program& program(const std::string& file, const std::string& options = "");
+  // The same for source that is not embedded (a plugin's loss function): `name` labels errors and dumps,
+  // and the source itself joins the cache key.
+  const cl::Program& program_from_source(const std::string& name, const std::string& source,
+                                         const std::string& options = "");
   cl::Kernel kernel(const std::string& file, const std::string& kernel_name,
                     const std::string& options = "");
 

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <list>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,18 +23,23 @@ struct Image {
 };
 
 struct PlateSource {
-  // A movie file, or an image sequence pattern: "plate.%04d.exr" (printf) or "plate.####.exr" (one # per
-  // digit). Relative paths are resolved by the caller (the shot reader resolves them against shot.json).
+  // A movie file (.mp4, .mov, .avi, .mkv, ...), an image sequence pattern: "plate.%04d.exr" (printf) or
+  // "plate.####.exr" (one # per digit), or a single still image (one frame, numbered first_frame).
+  // Relative paths are resolved by the caller (the shot reader resolves them against shot.json).
   std::filesystem::path path;
-  int first_frame = 1;                       // plate frame number of a movie's first frame
-  ColourSpace colour_space = ColourSpace::kSrgb;
-  std::size_t cache_frames = 8;              // decoded frames kept in the LRU cache
+  int first_frame = 1;                       // plate frame number of a movie's (or a still's) first frame
+  // The encoding of the pixel values. Unset: 8/16-bit files and movies are display-referred sRGB, float
+  // files (EXR) are already linear Rec.709. When set, it applies to every file whatever its pixel type.
+  std::optional<ColourSpace> colour_space;
+  std::size_t cache_frames = 8;              // decoded frames kept in the LRU cache (at least 1)
 };
 
 class Plates {
  public:
-  // Opens the source and finds its frame range (a sequence: the files that exist; a movie: first_frame
-  // onwards, one per decoded frame) and resolution. Throws Error(kIo) naming the path when nothing is there.
+  // Opens the source and finds its frame range (a sequence: the files in its folder that match the pattern,
+  // which must have no gaps and one resolution; a movie: first_frame onwards, one per frame, counted by
+  // decoding it once) and resolution. Throws Error(kIo) naming the path when nothing is there, and
+  // Error(kValidation) naming the frame and file for a gap or a frame of another size.
   explicit Plates(PlateSource source);
   ~Plates();
   Plates(Plates&&) noexcept;
@@ -49,7 +55,8 @@ class Plates {
 
   // Frame `frame` (plate numbering) in linear Rec.709. Movies decode sequentially (seeking in H.264 drifts),
   // so a backward jump reopens the file. Throws Error(kIo / kValidation) with .frame(frame) on failure or
-  // when `frame` is outside the range.
+  // when `frame` is outside the range. The reference stays valid until `cache_frames` other frames have been
+  // read. Not thread-safe: one thread reads a Plates at a time.
   const Image& frame(int frame);
 
   // The same frame as 8-bit display sRGB, top row first, interleaved RGB (what landmark plugins get).
@@ -60,7 +67,8 @@ class Plates {
   std::unique_ptr<State> state_;
 };
 
-// Writes `image` (linear) to `path` through OpenImageIO: float EXR as is, 8-bit formats sRGB-encoded.
+// Writes `image` (linear) to `path` through OpenImageIO, atomically (temp file + rename), creating missing
+// folders: .exr as float32 linear, every other format 8-bit sRGB-encoded. Throws Error(kIo) naming the path.
 void write_image(const std::filesystem::path& path, const Image& image);
 
 }  // namespace facelab

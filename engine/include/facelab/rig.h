@@ -21,7 +21,8 @@ struct RigRegion {
 struct Rig {
   std::string name;
   std::string units;              // "cm" for ICT
-  std::filesystem::path source;   // the rig.json it was read from
+  std::filesystem::path source;   // the rig.json it was read from (absolute)
+  std::filesystem::path materials;  // the MTL rig.json names (absolute; empty if none); FaceLab never reads it
 
   int vertex_count = 0;
   std::vector<float> neutral;     // vertex_count × 3 (x, y, z), rig space
@@ -31,7 +32,7 @@ struct Rig {
   std::vector<std::int32_t> first_triangle; // face_count + 1 entries: triangles of face f are
                                             // [first_triangle[f], first_triangle[f+1])
   std::vector<std::int32_t> triangles;      // triangle_count × 3 vertex ids; quad (a,b,c,d) → (a,b,c),(a,c,d)
-  std::vector<float> uvs;                   // uv_count × 2, the OBJ's vt
+  std::vector<float> uvs;                   // uv_count × 2, the OBJ's vt (every face corner has one)
   std::vector<std::int32_t> triangle_uvs;   // triangle_count × 3 uv ids, parallel to `triangles`
   int triangle_count() const { return static_cast<int>(triangles.size() / 3); }
 
@@ -51,7 +52,8 @@ struct Rig {
 
   // Hash of the triangulated topology (triangles + uv ids): recorded wherever triangle ids are stored.
   std::string topology_hash;
-  // Hash of everything above that evaluation depends on (positions, deltas, topology): `rig_hash`.
+  // Hash of everything above that evaluation depends on (positions, deltas and their names, topology,
+  // UVs): `rig_hash`. It covers the identity modes that were loaded, so it depends on identity_modes.
   std::string content_hash;
 
   int expression_index(const std::string& name) const;  // -1 when absent
@@ -66,9 +68,24 @@ struct RigLoadOptions {
   int identity_modes = -1;
 };
 
+// Where the time of one load went: for `facelab_batch rig` and bench/rig_load.
+struct RigLoadTimings {
+  bool from_cache = false;   // the compiled cache was used (else the OBJs were parsed)
+  double description_ms = 0; // rig.json, and the cache key from every source file's size and mtime
+  double neutral_ms = 0;     // parsing the neutral OBJ (positions, UVs, faces) and triangulating it
+  double topology_check_ms = 0;  // building the neutral as an OpenMesh halfedge mesh (manifold check)
+  double targets_ms = 0;     // parsing the expression and identity OBJs (in parallel) into deltas
+  double hashes_ms = 0;      // topology and content hashes
+  double cache_ms = 0;       // reading the cache entry, or writing it after a parse
+  double total_ms = 0;
+};
+
 // Reads rig.json and its meshes, validates them (every target has the neutral's vertex count and faces,
-// names unique, indices in range) and returns the rig. Errors name the offending file and key.
-Rig load_rig(const std::filesystem::path& rig_json, const RigLoadOptions& options = {});
+// names unique, indices in range) and returns the rig. Errors name the offending file and key: for a
+// target OBJ, file() is the OBJ and key() the rig.json key that names it ("expressions[3].file").
+// `timings`, when given, receives where the time went.
+Rig load_rig(const std::filesystem::path& rig_json, const RigLoadOptions& options = {},
+             RigLoadTimings* timings = nullptr);
 
 // Parses the OBJs (ignoring any cache) and writes the compiled cache; returns the cache file's path.
 std::filesystem::path compile_rig(const std::filesystem::path& rig_json, const RigLoadOptions& options = {});

@@ -1,6 +1,7 @@
 # Script mode (cmake -P): writes OUTPUT, a C++ table {name, source} of the kernels in SOURCES.
 # `#include "x"` lines are replaced by ROOT/x (recursively, each file once per kernel, like #pragma once),
 # as the OpenCL compiler would have done with -I ROOT, so the embedded text is what the C++ twins compile.
+cmake_minimum_required(VERSION 3.25)  # script mode starts with no policies: IN_LIST needs CMP0057
 function(_inline path out_var)
   get_property(_seen GLOBAL PROPERTY FL_SEEN)
   if(path IN_LIST _seen)

@@ -23,29 +23,48 @@ struct RigEvaluation {
                                         // intrinsics have distortion)
 };
 
+// How rig_evaluate spreads the vertices over work-items (kernels/rig.cl); 0 means the device's default.
+// For tuning and benchmarks: every shape gives the same numbers.
+struct RigKernelShape {
+  int vertices_per_item = 0;  // 4, 8 or 16 consecutive vertices per work-item
+  int work_group_size = 0;    // 0: the OpenCL runtime chooses
+};
+
 // Holds the rig's neutral and deltas (the first `identity_modes` identity modes) on the device.
+// Errors: identity_modes beyond the rig's, too many coefficients, or a subset index that is not a vertex
+// are Error(kUsage). Vertices at z <= 0 in camera space get meaningless (possibly infinite) pixels: the
+// projection does not test depth, the visibility and sampling stages do.
 class RigEvaluator {
  public:
-  RigEvaluator(compute::Context& context, const Rig& rig, int identity_modes);
+  RigEvaluator(compute::Context& context, const Rig& rig, int identity_modes, RigKernelShape shape = {});
 
-  // Runs the kernel; `subset` empty means every vertex. Results stay on the device until read().
+  // Runs the kernel and waits for it; `subset` empty means every vertex (indices may repeat). Results stay
+  // on the device until read().
   void evaluate(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera,
                 const std::vector<int>& subset = {});
   RigEvaluation read() const;
 
-  // Device buffers of the last evaluation (float, layouts as RigEvaluation), for the kernels after it.
+  // Device buffers of the last evaluation (float, layouts as RigEvaluation, possibly longer than
+  // evaluated_count()), for the kernels after it.
   const cl::Buffer& rig_positions() const { return rig_positions_; }
   const cl::Buffer& camera_positions() const { return camera_positions_; }
   const cl::Buffer& pixels() const { return pixels_; }
   int evaluated_count() const { return evaluated_count_; }
   double last_kernel_ms() const { return last_kernel_ms_; }  // from the event's profiling info
+  const RigKernelShape& shape() const { return shape_; }     // with the defaults filled in
 
  private:
+  void reserve_outputs(int count);
+
   compute::Context& context_;
   int vertex_count_ = 0, expression_count_ = 0, identity_modes_ = 0;
+  int shape_stride_ = 0;     // floats per shape on the device (vertices padded to 16)
+  int output_capacity_ = 0;  // vertices the output buffers hold
+  int subset_capacity_ = 0;
+  RigKernelShape shape_;
   cl::Buffer neutral_, deltas_, coefficients_, subset_;
   cl::Buffer rig_positions_, camera_positions_, pixels_;
-  cl::Kernel kernel_;
+  cl::Kernel kernel_, subset_kernel_;
   int evaluated_count_ = 0;
   double last_kernel_ms_ = 0;
 };

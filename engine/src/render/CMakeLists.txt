@@ -1,1 +1,6 @@
-# placeholder: filled by the render module
+# Rendering on the device: rig evaluation (with its C++ twin) so far; normals, rasteriser, shading and
+# review renders follow (DESIGN.md §3, §5).
+add_library(facelab_render STATIC rig_eval.cpp)
+target_link_libraries(facelab_render
+  PUBLIC facelab_compute facelab_io
+  PRIVATE facelab_kernel_headers)

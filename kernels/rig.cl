@@ -1,0 +1,103 @@
+/* Rig evaluation (DESIGN.md §5): X = N + Σ_k α_k ΔI_k + Σ_j w_j ΔE_j, then X_cam = R·X + t and its pixel.
+   Twin: evaluate_rig_twin in engine/src/render/rig_eval.cpp, which sums in the same order.
+
+   Layout (set up by RigEvaluator): `neutral` and every shape of `deltas` hold vertex_count padded to a
+   multiple of 16 vertices, x y z per vertex, zero in the padding; shape s starts at s·shape_stride floats.
+   Shapes are the identity modes first, then the expressions, and `coefficients` follows the same order.
+   pose = [R | t] row-major in s0..sb; camera = fx, fy, cx, cy, k1, k2 in s0..s5. */
+#pragma OPENCL FP_CONTRACT OFF
+
+#include "shared/projection.h"
+
+/* Vertices per work-item in rig_evaluate. The blend is a stream over 33 MB (ICT) and memory-bound: each
+   work-item reads RIG_WIDTH·3 contiguous floats per shape as three vectors, which the CPU compiler maps
+   onto whole SIMD registers and a GPU onto wide loads. */
+#ifndef RIG_WIDTH
+#define RIG_WIDTH 8
+#endif
+
+#define RIG_CAT_(a, b) a##b
+#define RIG_CAT(a, b) RIG_CAT_(a, b)
+#define floatW RIG_CAT(float, RIG_WIDTH)
+#define vloadW RIG_CAT(vload, RIG_WIDTH)
+#define vstoreW RIG_CAT(vstore, RIG_WIDTH)
+
+inline void rig_unpack(float16 pose, float8 camera, float* pose_rows, float* intrinsics) {
+  pose_rows[0] = pose.s0; pose_rows[1] = pose.s1; pose_rows[2] = pose.s2; pose_rows[3] = pose.s3;
+  pose_rows[4] = pose.s4; pose_rows[5] = pose.s5; pose_rows[6] = pose.s6; pose_rows[7] = pose.s7;
+  pose_rows[8] = pose.s8; pose_rows[9] = pose.s9; pose_rows[10] = pose.sa; pose_rows[11] = pose.sb;
+  intrinsics[0] = camera.s0; intrinsics[1] = camera.s1; intrinsics[2] = camera.s2;
+  intrinsics[3] = camera.s3; intrinsics[4] = camera.s4; intrinsics[5] = camera.s5;
+}
+
+inline void rig_store_projection(const float* pose_rows, const float* intrinsics, const float* x, int out,
+                                 __global float* camera_positions, __global float* pixels) {
+  float x_cam[3], pixel[2];
+  fl_to_camera(pose_rows, x, x_cam);
+  fl_project(intrinsics, x_cam, pixel);
+  camera_positions[3 * out + 0] = x_cam[0];
+  camera_positions[3 * out + 1] = x_cam[1];
+  camera_positions[3 * out + 2] = x_cam[2];
+  pixels[2 * out + 0] = pixel[0];
+  pixels[2 * out + 1] = pixel[1];
+}
+
+/* One work-item per RIG_WIDTH consecutive vertices; rig_positions is padded like `neutral`. */
+__kernel void rig_evaluate(__global const float* neutral, __global const float* deltas,
+                           __constant float* coefficients, int shape_count, int shape_stride,
+                           int vertex_count, float16 pose, float8 camera,
+                           __global float* rig_positions, __global float* camera_positions,
+                           __global float* pixels) {
+  const int block = get_global_id(0);
+  const int first = block * RIG_WIDTH;
+  if (first >= vertex_count) return;
+
+  const size_t at = 3 * (size_t)block; /* in vectors of RIG_WIDTH floats */
+  floatW x0 = vloadW(at, neutral), x1 = vloadW(at + 1, neutral), x2 = vloadW(at + 2, neutral);
+  for (int s = 0; s < shape_count; ++s) {
+    const float c = coefficients[s];
+    const __global float* shape = deltas + (size_t)s * shape_stride;
+    x0 = x0 + c * vloadW(at, shape);
+    x1 = x1 + c * vloadW(at + 1, shape);
+    x2 = x2 + c * vloadW(at + 2, shape);
+  }
+  vstoreW(x0, at, rig_positions);
+  vstoreW(x1, at + 1, rig_positions);
+  vstoreW(x2, at + 2, rig_positions);
+
+  float x[3 * RIG_WIDTH];
+  vstoreW(x0, 0, x);
+  vstoreW(x1, 1, x);
+  vstoreW(x2, 2, x);
+  float pose_rows[12], intrinsics[6];
+  rig_unpack(pose, camera, pose_rows, intrinsics);
+  const int count = min(RIG_WIDTH, vertex_count - first);
+  for (int j = 0; j < count; ++j)
+    rig_store_projection(pose_rows, intrinsics, x + 3 * j, first + j, camera_positions, pixels);
+}
+
+/* One work-item per subset entry; outputs are in subset order. Same sums as rig_evaluate, so a vertex
+   gets bit-identical positions either way. */
+__kernel void rig_evaluate_subset(__global const float* neutral, __global const float* deltas,
+                                  __constant float* coefficients, int shape_count, int shape_stride,
+                                  __global const int* subset, int count, float16 pose, float8 camera,
+                                  __global float* rig_positions, __global float* camera_positions,
+                                  __global float* pixels) {
+  const int i = get_global_id(0);
+  if (i >= count) return;
+  const size_t v = 3 * (size_t)subset[i];
+  float x[3] = {neutral[v], neutral[v + 1], neutral[v + 2]};
+  for (int s = 0; s < shape_count; ++s) {
+    const float c = coefficients[s];
+    const __global float* shape = deltas + (size_t)s * shape_stride + v;
+    x[0] = x[0] + c * shape[0];
+    x[1] = x[1] + c * shape[1];
+    x[2] = x[2] + c * shape[2];
+  }
+  rig_positions[3 * i + 0] = x[0];
+  rig_positions[3 * i + 1] = x[1];
+  rig_positions[3 * i + 2] = x[2];
+  float pose_rows[12], intrinsics[6];
+  rig_unpack(pose, camera, pose_rows, intrinsics);
+  rig_store_projection(pose_rows, intrinsics, x, i, camera_positions, pixels);
+}

@@ -52,6 +52,8 @@ class Plates {
   int frame_count() const { return last_frame() - first_frame() + 1; }
   bool is_movie() const;
   const PlateSource& source() const;
+  // The encoding its pixels are decoded from: the source's colour space, else the default for its files.
+  ColourSpace colour_space() const;
 
   // Frame `frame` (plate numbering) in linear Rec.709. Movies decode sequentially (seeking in H.264 drifts),
   // so a backward jump reopens the file. Throws Error(kIo / kValidation) with .frame(frame) on failure or

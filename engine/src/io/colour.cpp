@@ -49,8 +49,11 @@ float linear_to_srgb(float linear) {
 }
 
 float rec709_to_linear(float encoded) {
-  // Inverse of the BT.709 OETF V = 1.099·L^0.45 − 0.099 (L ≥ 0.018), V = 4.5·L below; 4.5·0.018 = 0.081.
-  return encoded < 0.081f ? encoded / 4.5f : std::pow((encoded + 0.099f) / 1.099f, 1.0f / 0.45f);
+  // Inverse of the BT.709 OETF V = α·L^0.45 − (α − 1) for L ≥ β, V = 4.5·L below, with the exact α and β
+  // (not the rounded 1.099 and 0.018, whose two pieces do not meet).
+  constexpr float kAlpha = 1.09929682680944f;
+  constexpr float kBeta = 0.018053968510807f;
+  return encoded < 4.5f * kBeta ? encoded / 4.5f : std::pow((encoded + kAlpha - 1.0f) / kAlpha, 1.0f / 0.45f);
 }
 
 void to_working_space(ColourSpace space, float* rgb, long pixel_count) {

@@ -2,19 +2,26 @@
    Twin: evaluate_rig_twin in engine/src/render/rig_eval.cpp, which sums in the same order.
 
    Layout (set up by RigEvaluator): `neutral` and every shape of `deltas` hold vertex_count padded to a
-   multiple of 16 vertices, x y z per vertex, zero in the padding; shape s starts at s·shape_stride floats.
+   multiple of 64 vertices, x y z per vertex, zero in the padding; shape s starts at s·shape_stride floats.
    Shapes are the identity modes first, then the expressions, and `coefficients` follows the same order.
    pose = [R | t] row-major in s0..sb; camera = fx, fy, cx, cy, k1, k2 in s0..s5. */
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "shared/projection.h"
 
-/* Vertices per work-item in rig_evaluate. The blend is a stream over 33 MB (ICT) and memory-bound: each
-   work-item reads RIG_WIDTH·3 contiguous floats per shape as three vectors, which the CPU compiler maps
-   onto whole SIMD registers and a GPU onto wide loads. */
-#ifndef RIG_WIDTH
-#define RIG_WIDTH 8
+/* Vertices per work-item in rig_evaluate (4, 8, 16, 32 or 64). The blend streams 33 MB (ICT) and is
+   memory-bound: a work-item reads 3·RIG_VERTICES_PER_ITEM contiguous floats of every shape as vectors of
+   up to 16 floats, which the CPU compiler maps onto whole SIMD registers (and a GPU onto wide loads), and
+   the longer each contiguous run per shape, the better the hardware prefetchers follow the shape streams. */
+#ifndef RIG_VERTICES_PER_ITEM
+#define RIG_VERTICES_PER_ITEM 16
 #endif
+#if RIG_VERTICES_PER_ITEM > 16
+#define RIG_WIDTH 16
+#else
+#define RIG_WIDTH RIG_VERTICES_PER_ITEM
+#endif
+#define RIG_VECTORS (3 * RIG_VERTICES_PER_ITEM / RIG_WIDTH)
 
 #define RIG_CAT_(a, b) a##b
 #define RIG_CAT(a, b) RIG_CAT_(a, b)
@@ -42,38 +49,38 @@ inline void rig_store_projection(const float* pose_rows, const float* intrinsics
   pixels[2 * out + 1] = pixel[1];
 }
 
-/* One work-item per RIG_WIDTH consecutive vertices; rig_positions is padded like `neutral`. */
+/* One work-item per RIG_VERTICES_PER_ITEM consecutive vertices; rig_positions is padded like `neutral`. */
 __kernel void rig_evaluate(__global const float* neutral, __global const float* deltas,
                            __constant float* coefficients, int shape_count, int shape_stride,
                            int vertex_count, float16 pose, float8 camera,
                            __global float* rig_positions, __global float* camera_positions,
                            __global float* pixels) {
-  const int block = get_global_id(0);
-  const int first = block * RIG_WIDTH;
+  const int item = get_global_id(0);
+  const int first = item * RIG_VERTICES_PER_ITEM;
   if (first >= vertex_count) return;
 
-  const size_t at = 3 * (size_t)block; /* in vectors of RIG_WIDTH floats */
-  floatW x0 = vloadW(at, neutral), x1 = vloadW(at + 1, neutral), x2 = vloadW(at + 2, neutral);
+  const size_t at = (size_t)item * RIG_VECTORS; /* in vectors of RIG_WIDTH floats */
+  floatW x[RIG_VECTORS];
+#pragma unroll
+  for (int k = 0; k < RIG_VECTORS; ++k) x[k] = vloadW(at + k, neutral);
   for (int s = 0; s < shape_count; ++s) {
     const float c = coefficients[s];
     const __global float* shape = deltas + (size_t)s * shape_stride;
-    x0 = x0 + c * vloadW(at, shape);
-    x1 = x1 + c * vloadW(at + 1, shape);
-    x2 = x2 + c * vloadW(at + 2, shape);
+#pragma unroll
+    for (int k = 0; k < RIG_VECTORS; ++k) x[k] = x[k] + c * vloadW(at + k, shape);
   }
-  vstoreW(x0, at, rig_positions);
-  vstoreW(x1, at + 1, rig_positions);
-  vstoreW(x2, at + 2, rig_positions);
 
-  float x[3 * RIG_WIDTH];
-  vstoreW(x0, 0, x);
-  vstoreW(x1, 1, x);
-  vstoreW(x2, 2, x);
+  float flat[3 * RIG_VERTICES_PER_ITEM];
+#pragma unroll
+  for (int k = 0; k < RIG_VECTORS; ++k) {
+    vstoreW(x[k], at + k, rig_positions);
+    vstoreW(x[k], k, flat);
+  }
   float pose_rows[12], intrinsics[6];
   rig_unpack(pose, camera, pose_rows, intrinsics);
-  const int count = min(RIG_WIDTH, vertex_count - first);
+  const int count = min(RIG_VERTICES_PER_ITEM, vertex_count - first);
   for (int j = 0; j < count; ++j)
-    rig_store_projection(pose_rows, intrinsics, x + 3 * j, first + j, camera_positions, pixels);
+    rig_store_projection(pose_rows, intrinsics, flat + 3 * j, first + j, camera_positions, pixels);
 }
 
 /* One work-item per subset entry; outputs are in subset order. Same sums as rig_evaluate, so a vertex

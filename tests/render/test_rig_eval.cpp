@@ -63,7 +63,8 @@ TEST_P(RigEvaluatorShape, MatchesTheTwin) {
 
 INSTANTIATE_TEST_SUITE_P(EveryBlockWidth, RigEvaluatorShape,
                          ::testing::Values(RigKernelShape{4, 0}, RigKernelShape{8, 0}, RigKernelShape{16, 0},
-                                           RigKernelShape{8, 3}, RigKernelShape{4, 64}),
+                                           RigKernelShape{32, 0}, RigKernelShape{64, 0}, RigKernelShape{8, 3},
+                                           RigKernelShape{4, 64}, RigKernelShape{64, 4}),
                          [](const auto& info) {
                            return "Width" + std::to_string(info.param.vertices_per_item) + "Group" +
                                   std::to_string(info.param.work_group_size);

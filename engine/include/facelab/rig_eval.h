@@ -26,7 +26,7 @@ struct RigEvaluation {
 // How rig_evaluate spreads the vertices over work-items (kernels/rig.cl); 0 means the device's default.
 // For tuning and benchmarks: every shape gives the same numbers.
 struct RigKernelShape {
-  int vertices_per_item = 0;  // 4, 8 or 16 consecutive vertices per work-item
+  int vertices_per_item = 0;  // 4, 8, 16, 32 or 64 consecutive vertices per work-item
   int work_group_size = 0;    // 0: the OpenCL runtime chooses
 };
 
@@ -58,7 +58,7 @@ class RigEvaluator {
 
   compute::Context& context_;
   int vertex_count_ = 0, expression_count_ = 0, identity_modes_ = 0;
-  int shape_stride_ = 0;     // floats per shape on the device (vertices padded to 16)
+  int shape_stride_ = 0;     // floats per shape on the device (vertices padded to 64)
   int output_capacity_ = 0;  // vertices the output buffers hold
   int subset_capacity_ = 0;
   RigKernelShape shape_;

@@ -9,8 +9,8 @@
 namespace facelab {
 namespace {
 
-// rig.cl reads whole blocks of up to 16 vertices, so the device copies pad the vertex count to 16.
-constexpr int kVertexPadding = 16;
+// rig.cl reads whole blocks of up to 64 vertices, so the device copies pad the vertex count to 64.
+constexpr int kVertexPadding = 64;
 
 int padded(int vertex_count) { return (vertex_count + kVertexPadding - 1) / kVertexPadding * kVertexPadding; }
 
@@ -71,8 +71,9 @@ FloatCamera float_camera(const Pose& pose, const Intrinsics& camera) {
 }
 
 int default_vertices_per_item(const compute::DeviceInfo& device) {
-  // CPU: one work-item fills AVX registers with 8-wide vectors; GPU: 16-byte loads per lane coalesce.
-  return device.is_gpu ? 4 : 8;
+  // CPU (PoCL): long contiguous runs per shape let the prefetchers follow all 103 shape streams; 64 was
+  // the fastest in bench/rig_eval. GPU: 16-byte loads per lane, which coalesce across a warp.
+  return device.is_gpu ? 4 : 64;
 }
 
 }  // namespace
@@ -86,8 +87,9 @@ RigEvaluator::RigEvaluator(compute::Context& context, const Rig& rig, int identi
       shape_(shape) {
   check_rig(rig, identity_modes);
   if (shape_.vertices_per_item == 0) shape_.vertices_per_item = default_vertices_per_item(context.device());
-  if (shape_.vertices_per_item != 4 && shape_.vertices_per_item != 8 && shape_.vertices_per_item != 16)
-    throw Error(ErrorKind::kUsage, "vertices_per_item must be 4, 8 or 16, not " +
+  const int per_item = shape_.vertices_per_item;
+  if (per_item != 4 && per_item != 8 && per_item != 16 && per_item != 32 && per_item != 64)
+    throw Error(ErrorKind::kUsage, "vertices_per_item must be 4, 8, 16, 32 or 64, not " +
                                        std::to_string(shape_.vertices_per_item));
   if (shape_.work_group_size < 0)
     throw Error(ErrorKind::kUsage, "work_group_size must not be negative");
@@ -116,7 +118,7 @@ RigEvaluator::RigEvaluator(compute::Context& context, const Rig& rig, int identi
   compute::check(status, "allocating the rig coefficients");
   reserve_outputs(padded(vertex_count_));
 
-  const std::string options = "-DRIG_WIDTH=" + std::to_string(shape_.vertices_per_item);
+  const std::string options = "-DRIG_VERTICES_PER_ITEM=" + std::to_string(per_item);
   kernel_ = context_.kernel("rig.cl", "rig_evaluate", options);
   subset_kernel_ = context_.kernel("rig.cl", "rig_evaluate_subset", options);
 }

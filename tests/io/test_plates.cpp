@@ -153,6 +153,11 @@ TEST(ImageSequence, ExplicitColourSpaceOverridesTheFileTypeDefault) {
   for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(got[c], expected[c]);
 }
 
+TEST(PlateSourceSetting, UnsetColourSpaceIsNamedAuto) {
+  EXPECT_STREQ(to_string(std::optional<ColourSpace>()), "auto");
+  EXPECT_STREQ(to_string(std::optional<ColourSpace>(ColourSpace::kAcescg)), "acescg");
+}
+
 TEST(ImageSequence, JpegReadsBackWithinCompressionTolerance) {
   const fs::path dir = test::scratch_dir();
   // A smooth ramp: JPEG at quality 100 keeps it within a few codes.

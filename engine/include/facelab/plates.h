@@ -34,6 +34,9 @@ struct PlateSource {
   std::size_t cache_frames = 8;              // decoded frames kept in the LRU cache (at least 1)
 };
 
+// A source's colour-space setting by name: the colour space's name, or "auto" (by file type) when unset.
+const char* to_string(const std::optional<ColourSpace>& space);
+
 class Plates {
  public:
   // Opens the source and finds its frame range (a sequence: the files in its folder that match the pattern,

@@ -154,6 +154,8 @@ std::string size_text(int width, int height) { return std::to_string(width) + "x
 
 }  // namespace
 
+const char* to_string(const std::optional<ColourSpace>& space) { return space ? to_string(*space) : "auto"; }
+
 struct Plates::State {
   struct CachedFrame {
     int frame;

@@ -4,13 +4,13 @@
 // Targets: the kernel at least 1.5× the twin, and within 2× of "bandwidth time" = bytes it must touch /
 // the best bandwidth measured here (an OpenCL read kernel and a 2-thread host read over as many bytes).
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <functional>
-#include <memory>
-#include <stdexcept>
 #include <iostream>
+#include <memory>
 #include <random>
+#include <stdexcept>
 #include <thread>
 
 #include "facelab/compute.h"

@@ -123,6 +123,16 @@ TEST(Program, UnknownKernelNameIsAKernelError) {
   }
 }
 
+TEST(Program, DumpKernelsPrintsTheSourceBeforeBuilding) {
+  ScopedEnv dump("FACELAB_DUMP_KERNELS", "1");
+  Context context;
+  ::testing::internal::CaptureStderr();
+  context.program_from_source("fill.cl", kFill);
+  const std::string printed = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(printed.find("fill.cl"), std::string::npos) << printed;
+  EXPECT_NE(printed.find("out[get_global_id(0)] = value * 2.0f"), std::string::npos) << printed;
+}
+
 TEST(ProgramCache, SecondRequestReturnsTheSameProgram) {
   Context context;
   const cl::Program& first = context.program("rig.cl");

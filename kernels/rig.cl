@@ -29,14 +29,6 @@
 #define vloadW RIG_CAT(vload, RIG_WIDTH)
 #define vstoreW RIG_CAT(vstore, RIG_WIDTH)
 
-inline void rig_unpack(float16 pose, float8 camera, float* pose_rows, float* intrinsics) {
-  pose_rows[0] = pose.s0; pose_rows[1] = pose.s1; pose_rows[2] = pose.s2; pose_rows[3] = pose.s3;
-  pose_rows[4] = pose.s4; pose_rows[5] = pose.s5; pose_rows[6] = pose.s6; pose_rows[7] = pose.s7;
-  pose_rows[8] = pose.s8; pose_rows[9] = pose.s9; pose_rows[10] = pose.sa; pose_rows[11] = pose.sb;
-  intrinsics[0] = camera.s0; intrinsics[1] = camera.s1; intrinsics[2] = camera.s2;
-  intrinsics[3] = camera.s3; intrinsics[4] = camera.s4; intrinsics[5] = camera.s5;
-}
-
 inline void rig_store_projection(const float* pose_rows, const float* intrinsics, const float* x, int out,
                                  __global float* camera_positions, __global float* pixels) {
   float x_cam[3], pixel[2];
@@ -76,8 +68,9 @@ __kernel void rig_evaluate(__global const float* neutral, __global const float* 
     vstoreW(x[k], at + k, rig_positions);
     vstoreW(x[k], k, flat);
   }
-  float pose_rows[12], intrinsics[6];
-  rig_unpack(pose, camera, pose_rows, intrinsics);
+  float pose_rows[16], intrinsics[8];
+  vstore16(pose, 0, pose_rows);
+  vstore8(camera, 0, intrinsics);
   const int count = min(RIG_VERTICES_PER_ITEM, vertex_count - first);
   for (int j = 0; j < count; ++j)
     rig_store_projection(pose_rows, intrinsics, flat + 3 * j, first + j, camera_positions, pixels);
@@ -104,7 +97,8 @@ __kernel void rig_evaluate_subset(__global const float* neutral, __global const 
   rig_positions[3 * i + 0] = x[0];
   rig_positions[3 * i + 1] = x[1];
   rig_positions[3 * i + 2] = x[2];
-  float pose_rows[12], intrinsics[6];
-  rig_unpack(pose, camera, pose_rows, intrinsics);
+  float pose_rows[16], intrinsics[8];
+  vstore16(pose, 0, pose_rows);
+  vstore8(camera, 0, intrinsics);
   rig_store_projection(pose_rows, intrinsics, x, i, camera_positions, pixels);
 }

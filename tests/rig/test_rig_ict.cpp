@@ -122,7 +122,8 @@ TEST(IctRig, JawContoursHave17ListsStartingAtTheLandmarks) {
 
 TEST(IctRig, JawOpenReconstructsItsObj) {
   const Rig& rig = ict();
-  EXPECT_LT(max_reconstruction_error(rig.expression_deltas, rig.expression_index("jawOpen"), ict_obj("jawOpen.obj")),
+  EXPECT_LT(max_reconstruction_error(rig.expression_deltas, rig.expression_index("jawOpen"),
+                                     ict_obj("jawOpen.obj")),
             1e-5f);
 }
 
@@ -186,7 +187,8 @@ TEST(IctRig, IdentityModesOptionLoadsTheSolverModesOnly) {
   EXPECT_EQ(rig.identity_count(), 50);
   EXPECT_EQ(rig.identity_solver_modes, 50);
   EXPECT_EQ(rig.topology_hash, ict().topology_hash);
-  EXPECT_TRUE(std::equal(rig.identity_deltas.begin(), rig.identity_deltas.end(), ict().identity_deltas.begin()));
+  EXPECT_TRUE(
+      std::equal(rig.identity_deltas.begin(), rig.identity_deltas.end(), ict().identity_deltas.begin()));
 }
 
 }  // namespace

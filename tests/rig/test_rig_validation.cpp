@@ -57,8 +57,7 @@ TEST(TinyRig, KeepsTheObjUvListAndCornerUvIds) {
   test::TinyRig tiny(test::scratch_dir());
   tiny.doc["expressions"] = json::Value::array();
   tiny.doc.erase("identity");
-  write_file_atomic(tiny.file("neutral.obj"),
-                    test::tiny_obj(0, "f 1/5 2/4 3/3 4/2\nf 2/4 5/1 3/3\n"));
+  write_file_atomic(tiny.file("neutral.obj"), test::tiny_obj(0, "f 1/5 2/4 3/3 4/2\nf 2/4 5/1 3/3\n"));
   const Rig rig = load_rig(tiny.write(), uncached());
   ASSERT_EQ(rig.uvs.size(), 10u);
   EXPECT_FLOAT_EQ(rig.uvs[2 * 4 + 1], 0.8f);

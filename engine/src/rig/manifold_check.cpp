@@ -1,9 +1,8 @@
 #include "manifold_check.h"
 
-#include <algorithm>
-
 #include <OpenMesh/Core/Mesh/PolyConnectivity.hh>
 #include <OpenMesh/Core/System/omstream.hh>
+#include <algorithm>
 
 namespace facelab::rig_obj {
 

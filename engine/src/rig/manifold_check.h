@@ -7,8 +7,8 @@
 namespace facelab::rig_obj {
 
 struct ManifoldReport {
-  int rejected_faces = 0;  // faces OpenMesh refuses: non-manifold edges/vertices, or a repeated corner
-  int first_rejected = -1; // the first one's OBJ face index
+  int rejected_faces = 0;   // faces OpenMesh refuses: non-manifold edges/vertices, or a repeated corner
+  int first_rejected = -1;  // the first one's OBJ face index
 };
 
 ManifoldReport check_manifold(const ObjMesh& mesh);

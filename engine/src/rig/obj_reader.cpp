@@ -35,7 +35,8 @@ class LineScanner {
 
   bool next(Line& line) {
     if (p_ >= end_) return false;
-    const auto* newline = static_cast<const char*>(std::memchr(p_, '\n', static_cast<std::size_t>(end_ - p_)));
+    const auto* newline =
+        static_cast<const char*>(std::memchr(p_, '\n', static_cast<std::size_t>(end_ - p_)));
     const char* stop = newline ? newline : end_;
     line.begin = skip_blanks(p_, stop);
     line.end = (stop > line.begin && stop[-1] == '\r') ? stop - 1 : stop;
@@ -182,7 +183,8 @@ ObjMesh read_obj(const fs::path& path, const std::string& key) {
                                           std::to_string(mesh.vertex_count()) + " vertices and " +
                                           std::to_string(uv_count) + " uvs of the file (last face on line " +
                                           std::to_string(last_face_line) + ")")
-          .file(path.string()).key(key);
+          .file(path.string())
+          .key(key);
   return mesh;
 }
 
@@ -210,12 +212,14 @@ void read_target_positions(const fs::path& path, const std::string& key, const O
     }
   }
   if (vertices != expected)
-    throw Error(ErrorKind::kValidation, "has " + std::to_string(vertices) + " vertices, the neutral has " +
-                                            std::to_string(expected))
-        .file(path.string()).key(key);
+    throw Error(ErrorKind::kValidation,
+                "has " + std::to_string(vertices) + " vertices, the neutral has " + std::to_string(expected))
+        .file(path.string())
+        .key(key);
   if (matched != topology.size())
     throw Error(ErrorKind::kValidation, "ends before repeating all of the neutral's faces and uvs")
-        .file(path.string()).key(key);
+        .file(path.string())
+        .key(key);
 }
 
 }  // namespace facelab::rig_obj

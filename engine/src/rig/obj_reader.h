@@ -10,11 +10,11 @@
 namespace facelab::rig_obj {
 
 struct ObjMesh {
-  std::vector<float> positions;              // vertex_count × 3 (`v`)
-  std::vector<float> uvs;                    // uv_count × 2 (`vt`)
-  std::vector<std::int32_t> face_starts;     // face_count + 1 offsets into the corner arrays
-  std::vector<std::int32_t> corner_vertices; // 0-based vertex id of every face corner, in file order
-  std::vector<std::int32_t> corner_uvs;      // 0-based uv id of every face corner
+  std::vector<float> positions;               // vertex_count × 3 (`v`)
+  std::vector<float> uvs;                     // uv_count × 2 (`vt`)
+  std::vector<std::int32_t> face_starts;      // face_count + 1 offsets into the corner arrays
+  std::vector<std::int32_t> corner_vertices;  // 0-based vertex id of every face corner, in file order
+  std::vector<std::int32_t> corner_uvs;       // 0-based uv id of every face corner
   // The `f` and `vt` lines exactly as written (each ended by '\n'): a target has the neutral's topology
   // when it repeats them, which a byte comparison checks far faster than parsing its faces again.
   std::string topology_lines;

@@ -43,9 +43,12 @@ struct RigDescription {
   std::uint64_t cache_key = 0;
 };
 
-fs::path resolve(const fs::path& folder, const std::string& file) { return (folder / file).lexically_normal(); }
+fs::path resolve(const fs::path& folder, const std::string& file) {
+  return (folder / file).lexically_normal();
+}
 
-std::vector<ShapeSource> read_shapes(const json::Object& parent, const std::string& key, const fs::path& folder) {
+std::vector<ShapeSource> read_shapes(const json::Object& parent, const std::string& key,
+                                     const fs::path& folder) {
   std::vector<ShapeSource> shapes;
   std::set<std::string> names;
   for (const json::Object& entry : parent.objects(key)) {
@@ -54,7 +57,8 @@ std::vector<ShapeSource> read_shapes(const json::Object& parent, const std::stri
                       entry.key_path("file")};
     if (!names.insert(shape.name).second)
       throw Error(ErrorKind::kValidation, "duplicate name '" + shape.name + "'")
-          .file(entry.file()).key(entry.key_path("name"));
+          .file(entry.file())
+          .key(entry.key_path("name"));
     shapes.push_back(std::move(shape));
   }
   return shapes;
@@ -76,7 +80,8 @@ void read_identity(const json::Object& root, const fs::path& folder, int modes_t
     if (modes_to_load > 0)
       throw Error(ErrorKind::kUsage, "asked for " + std::to_string(modes_to_load) +
                                          " identity modes; the rig has no identity basis")
-          .file(file).key("identity");
+          .file(file)
+          .key("identity");
     return;
   }
   identity->warn_unknown({"modes", "weight_stddev", "solver_modes"});
@@ -89,11 +94,13 @@ void read_identity(const json::Object& root, const fs::path& folder, int modes_t
   if (solver_modes > available)
     throw Error(ErrorKind::kValidation, "is " + std::to_string(solver_modes) + " but the rig has only " +
                                             std::to_string(available) + " modes")
-        .file(file).key(identity->key_path("solver_modes"));
+        .file(file)
+        .key(identity->key_path("solver_modes"));
   if (modes_to_load > available)
-    throw Error(ErrorKind::kUsage, "asked for " + std::to_string(modes_to_load) + " identity modes; the rig has " +
-                                       std::to_string(available))
-        .file(file).key(identity->key_path("modes"));
+    throw Error(ErrorKind::kUsage, "asked for " + std::to_string(modes_to_load) +
+                                       " identity modes; the rig has " + std::to_string(available))
+        .file(file)
+        .key(identity->key_path("modes"));
   if (modes_to_load >= 0) modes.resize(static_cast<std::size_t>(modes_to_load));
   d.rig.identity_weight_stddev = stddev;
   d.rig.identity_solver_modes = std::min(solver_modes, static_cast<int>(modes.size()));
@@ -160,7 +167,8 @@ RigDescription read_description(const fs::path& rig_json, const RigLoadOptions& 
   d.rig.units = root.get<std::string>("units");
   read_axes(root);
   d.neutral = resolve(folder, root.get<std::string>("neutral"));
-  if (const auto materials = root.get_optional<std::string>("materials")) d.rig.materials = resolve(folder, *materials);
+  if (const auto materials = root.get_optional<std::string>("materials"))
+    d.rig.materials = resolve(folder, *materials);
   d.expressions = read_shapes(root, "expressions", folder);
   read_identity(root, folder, options.identity_modes, d);
   // DESIGN.md §5 defines correctives, but rig evaluation (kernel and twin) does not apply them yet:
@@ -200,7 +208,8 @@ void set_topology(const rig_obj::ObjMesh& obj, Rig& rig) {
     for (int c = first + 1; c + 1 < end; ++c) {
       rig.triangles.insert(rig.triangles.end(),
                            {obj.corner_vertices[first], obj.corner_vertices[c], obj.corner_vertices[c + 1]});
-      rig.triangle_uvs.insert(rig.triangle_uvs.end(), {obj.corner_uvs[first], obj.corner_uvs[c], obj.corner_uvs[c + 1]});
+      rig.triangle_uvs.insert(rig.triangle_uvs.end(),
+                              {obj.corner_uvs[first], obj.corner_uvs[c], obj.corner_uvs[c + 1]});
     }
     rig.first_triangle.push_back(rig.first_triangle.back() + (end - first - 2));
   }
@@ -228,7 +237,8 @@ void read_targets(const std::vector<TargetJob>& jobs, const rig_obj::ObjMesh& ne
       }
     }
   };
-  const std::size_t threads = std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), jobs.size());
+  const std::size_t threads =
+      std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), jobs.size());
   std::vector<std::thread> pool;
   for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
@@ -278,9 +288,8 @@ void parse_meshes(const RigDescription& d, Rig& rig, RigLoadTimings& timings) {
   const rig_obj::ManifoldReport manifold = rig_obj::check_manifold(neutral);
   timings.topology_check_ms = elapsed_ms(t);
   if (manifold.rejected_faces > 0)
-    log::warning(d.neutral.string(), ": ", manifold.rejected_faces,
-                 " faces are not manifold (first: face ", manifold.first_rejected,
-                 "); vertex normals next to them may be wrong");
+    log::warning(d.neutral.string(), ": ", manifold.rejected_faces, " faces are not manifold (first: face ",
+                 manifold.first_rejected, "); vertex normals next to them may be wrong");
 
   t = Clock::now();
   const std::size_t shape_values = neutral.positions.size();
@@ -297,19 +306,23 @@ void parse_meshes(const RigDescription& d, Rig& rig, RigLoadTimings& timings) {
   t = Clock::now();
   set_hashes(rig);
   timings.hashes_ms = elapsed_ms(t);
-  log::info("rig '", rig.name, "': parsed ", targets + 1, " OBJs in ", std::round(elapsed_ms(start)) / 1000.0, " s");
+  log::info("rig '", rig.name, "': parsed ", targets + 1, " OBJs in ", std::round(elapsed_ms(start)) / 1000.0,
+            " s");
 }
 
-void check_ids(const std::vector<int>& ids, int count, const Rig& rig, const std::string& key, const char* what) {
+void check_ids(const std::vector<int>& ids, int count, const Rig& rig, const std::string& key,
+               const char* what) {
   for (std::size_t i = 0; i < ids.size(); ++i)
     if (ids[i] < 0 || ids[i] >= count)
       throw Error(ErrorKind::kValidation, std::string(what) + " " + std::to_string(ids[i]) +
                                               " is out of range (the rig has " + std::to_string(count) + ")")
-          .file(rig.source.string()).key(key + "[" + std::to_string(i) + "]");
+          .file(rig.source.string())
+          .key(key + "[" + std::to_string(i) + "]");
 }
 
 void validate_indices(const Rig& rig) {
-  for (const auto& [name, ids] : rig.landmarks) check_ids(ids, rig.vertex_count, rig, "landmarks." + name, "vertex");
+  for (const auto& [name, ids] : rig.landmarks)
+    check_ids(ids, rig.vertex_count, rig, "landmarks." + name, "vertex");
   for (const auto& [name, region] : rig.regions) {
     const std::string key = "regions." + name;
     if (!region.vertex_list.empty() || region.last_face < region.first_face) {
@@ -321,17 +334,21 @@ void validate_indices(const Rig& rig) {
   }
   for (const auto& [name, lists] : rig.contours)
     for (std::size_t k = 0; k < lists.size(); ++k)
-      check_ids(lists[k], rig.vertex_count, rig, "contours." + name + "[" + std::to_string(k) + "]", "vertex");
+      check_ids(lists[k], rig.vertex_count, rig, "contours." + name + "[" + std::to_string(k) + "]",
+                "vertex");
 }
 
+// kUse: read the entry, write it on a miss (a failed write only warns). kIgnore: parse, touch no cache
+// (use_cache off). kRebuild: parse and write, and a failed write is the error (compile_rig).
 enum class CachePolicy { kUse, kIgnore, kRebuild };
 
-Rig load(const fs::path& rig_json, const RigLoadOptions& options, CachePolicy policy, RigLoadTimings& timings) {
+Rig load(const fs::path& rig_json, const RigLoadOptions& options, CachePolicy policy, RigLoadTimings& timings,
+         fs::path& cache) {
   const auto start = Clock::now();
   timings = RigLoadTimings();
   RigDescription d = read_description(rig_json, options);
   Rig rig = std::move(d.rig);
-  const fs::path cache = cache_path_for(d);
+  cache = cache_path_for(d);
   timings.description_ms = elapsed_ms(start);
 
   if (policy == CachePolicy::kUse) {
@@ -371,20 +388,23 @@ const RigRegion& Rig::region(const std::string& name) const {
   const auto it = regions.find(name);
   if (it == regions.end())
     throw Error(ErrorKind::kValidation, "the rig has no region '" + name + "'")
-        .file(source.string()).key("regions." + name);
+        .file(source.string())
+        .key("regions." + name);
   return it->second;
 }
 
 Rig load_rig(const fs::path& rig_json, const RigLoadOptions& options, RigLoadTimings* timings) {
   RigLoadTimings local;
+  fs::path cache;
   return load(rig_json, options, options.use_cache ? CachePolicy::kUse : CachePolicy::kIgnore,
-              timings ? *timings : local);
+              timings ? *timings : local, cache);
 }
 
 fs::path compile_rig(const fs::path& rig_json, const RigLoadOptions& options) {
   RigLoadTimings timings;
-  load(rig_json, options, CachePolicy::kRebuild, timings);
-  return rig_cache_path(rig_json, options);
+  fs::path cache;
+  load(rig_json, options, CachePolicy::kRebuild, timings, cache);
+  return cache;
 }
 
 fs::path rig_cache_path(const fs::path& rig_json, const RigLoadOptions& options) {

@@ -69,7 +69,8 @@ void for_each_array(RigT& rig, Visit&& visit) {
 std::size_t payload_bytes(const Header& h) {
   const std::size_t shape = std::size_t(h.vertex_count) * 3 * sizeof(float);
   return shape + std::size_t(h.face_count + 1) * 4 + std::size_t(h.triangle_count) * 3 * 4 * 2 +
-         std::size_t(h.uv_count) * 2 * sizeof(float) + shape * std::size_t(h.expression_count + h.identity_count);
+         std::size_t(h.uv_count) * 2 * sizeof(float) +
+         shape * std::size_t(h.expression_count + h.identity_count);
 }
 
 struct FileCloser {

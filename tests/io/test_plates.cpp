@@ -138,6 +138,18 @@ TEST(ImageSequence, PngCodeOf128ReadsAsItsSrgbDecodedValue) {
   EXPECT_NEAR(plates.frame(1).pixel(0, 0)[0], 0.2158605f, 1e-6f);
 }
 
+TEST(ImageSequence, GreyWithAlphaIsReplicatedToRgbAndAlphaDropped) {
+  const fs::path path = test::scratch_dir() / "matte.png";
+  OIIO::ImageSpec spec(1, 1, 2, OIIO::TypeDesc::UINT8);
+  const std::uint8_t grey_alpha[2] = {128, 255};
+  auto out = OIIO::ImageOutput::create(path.string());
+  ASSERT_TRUE(out->open(path.string(), spec));
+  out->write_image(OIIO::TypeDesc::UINT8, grey_alpha);
+  out->close();
+  Plates plates(source(path));
+  for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(plates.frame(1).pixel(0, 0)[c], srgb_to_linear(128.0f / 255.0f));
+}
+
 TEST(ImageSequence, ExplicitColourSpaceOverridesTheFileTypeDefault) {
   const fs::path dir = test::scratch_dir();
   PlateSource png = source(write_sequence(dir, ".png", 1, 1));

@@ -33,7 +33,8 @@ struct Shot {
   std::string name;
   PlateSource plates;                // path resolved against the shot file's folder
   std::optional<std::filesystem::path> matte;
-  std::array<int, 2> frames{};       // inclusive [first, last] plate frame numbers to solve
+  std::array<int, 2> frames{};       // inclusive [first, last] plate frame numbers to solve; when the
+                                     // file omits them, the plate's whole range (read_shot must open it)
   std::array<long, 2> fps{24, 1};    // rational num/den (a plain number n is stored as {n·1000, 1000}
                                      // when fractional, {n, 1} when integral)
   Intrinsics camera;                 // for the shot's width × height
@@ -44,8 +45,9 @@ struct Shot {
 };
 
 // Reads and validates shot.json: missing/mistyped keys, an inverted or out-of-plate frame range, a missing
-// plate file or rig, duplicate actor names, a hint frame outside the range: each an Error naming file and key.
-// `check_plates` also opens the plates to check the range and resolution against them.
+// plate file or rig, duplicate actor names, a hint frame outside `frames`, an empty hint box: each an Error
+// naming file and key. `check_plates` also opens the plates (and matte) to check the range and resolution
+// against them; a camera given for a proportionally larger or smaller plate (a proxy) is scaled to it.
 Shot read_shot(const std::filesystem::path& path, bool check_plates = true);
 
 // Writes a shot (paths written relative to the folder of `path`), atomically.

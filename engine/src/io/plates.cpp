@@ -109,12 +109,12 @@ ImageHeader header_of(const OIIO::ImageSpec& spec) {
   return {spec.full_width, spec.full_height, spec.format.is_floating_point()};
 }
 
-// Reads RGB as float: grey is replicated, alpha and other channels dropped; a data window smaller than the
+// Reads RGB as float: grey (with or without alpha) is replicated, alpha and other channels dropped; a data window smaller than the
 // display window (EXR) lands at its offset, zero outside.
 Image read_image_file(const fs::path& path, int frame) {
   auto in = open_image(path, frame);
   const OIIO::ImageSpec& spec = in->spec();
-  const int channels = std::min(spec.nchannels, 3);
+  const int channels = spec.nchannels >= 3 ? 3 : 1;
   std::vector<float> data(static_cast<std::size_t>(spec.width) * spec.height * channels);
   if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, data.data()))
     throw Error(ErrorKind::kIo, "cannot decode image: " + in->geterror()).file(path.string()).frame(frame);

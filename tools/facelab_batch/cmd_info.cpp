@@ -30,7 +30,7 @@ json::Value describe(const Shot& shot, bool load_rigs, const std::string& device
                    {"kind", plates.is_movie() ? "movie" : "sequence"},
                    {"available", {plates.first_frame(), plates.last_frame()}},
                    {"width", plates.width()}, {"height", plates.height()},
-                   {"colorspace", to_string(shot.plates.colour_space)}};
+                   {"colorspace", to_string(plates.colour_space())}};
   out["frames"] = {shot.frames[0], shot.frames[1]};
   out["frame_count"] = shot.frames[1] - shot.frames[0] + 1;
   out["fps"] = static_cast<double>(shot.fps[0]) / static_cast<double>(shot.fps[1]);

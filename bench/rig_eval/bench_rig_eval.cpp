@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -128,7 +129,16 @@ double max_abs_diff(const std::vector<float>& a, const std::vector<float>& b) {
   return worst;
 }
 
+// The 1-minute load average before and after: this machine is shared, and the figures mean most when low.
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double load = -1;
+  in >> load;
+  return load;
+}
+
 int run(int argc, char** argv) {
+  const double load_before = load_average();
   const std::string rig_path = argument(argc, argv, "--rig", "assets/ict-facekit/rig.json");
   RigLoadOptions options;
   options.identity_modes = kIdentityModes;
@@ -205,6 +215,7 @@ int run(int argc, char** argv) {
                            std::to_string(kWarmup) + " warm-up rounds, medians of " + std::to_string(kRuns) +
                            "; kernel_ms from profiling events, wall_ms around evaluate() (coefficient "
                            "upload + enqueue + wait)");
+  report.set("load_average_1min", {{"before", load_before}, {"after", load_average()}});
   report.set("twin_ms", twin_ms);
   report.set("bandwidth", {{"device_read_ms", device_read},
                            {"device_read_gb_s", touched / device_read * 1e-6},

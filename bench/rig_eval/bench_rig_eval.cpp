@@ -49,7 +49,7 @@ __kernel void read_bandwidth(__global const float16* data, int per_item, __globa
 struct Case {
   std::string name;
   std::function<double()> run_ms;  // one run; returns its time in ms
-  std::vector<double> samples;
+  std::vector<double> samples = {};
 };
 
 class DeviceRead {

@@ -2,5 +2,5 @@
 # review renders follow (DESIGN.md §3, §5).
 add_library(facelab_render STATIC rig_eval.cpp)
 target_link_libraries(facelab_render
-  PUBLIC facelab_compute facelab_io
+  PUBLIC facelab_compute facelab_io facelab_rig
   PRIVATE facelab_kernel_headers)

@@ -1,0 +1,64 @@
+// The visibility buffer (DESIGN.md §5): per pixel of a region of interest, the front-most triangle id,
+// perspective-correct barycentrics and camera-space depth; the rasteriser kernel and its C++ twin.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "facelab/camera.h"
+#include "facelab/compute.h"
+
+namespace facelab {
+
+// Pixels [x0, x1) × [y0, y1) of the plate (integer pixel indices; pixel i covers [i, i+1)).
+struct PixelRegion {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+  long pixel_count() const { return long(width()) * height(); }
+};
+
+// Host copy; pixel (x, y) of the plate is entry (y − y0)·width + (x − x0).
+struct VisibilityBuffer {
+  PixelRegion region;
+  std::vector<std::int32_t> triangle;  // triangle id, −1 where no triangle covers the pixel centre
+  std::vector<float> barycentrics;     // 2 per pixel: (b1, b2) of the triangle's 2nd and 3rd vertex;
+                                       // b0 = 1 − b1 − b2; perspective-correct
+  std::vector<float> depth;            // camera-space z at the pixel centre; 0 where empty
+};
+
+// Rasterises triangles given by id into a visibility buffer: coverage by pixel centre (top-left rule, edge
+// functions in 64-bit integers on vertices snapped to 1/256 px), depth order (z, triangle id) so equal depths
+// resolve to the lower id. Triangles behind the near plane, crossing it, or off the region are handled
+// (see raster.cl for how).
+class Rasteriser {
+ public:
+  explicit Rasteriser(compute::Context& context);
+
+  // camera_positions: vertex_count × 3 floats on the device; triangles: all the mesh's triangles
+  // (triangle_count × 3 ids) on the device; triangle_ids: which of them to draw (ids stay global).
+  void rasterise(const cl::Buffer& camera_positions, const cl::Buffer& triangles,
+                 const cl::Buffer& triangle_ids, int triangle_id_count, const Intrinsics& camera,
+                 const PixelRegion& region);
+
+  // Device buffers of the last call, laid out as VisibilityBuffer.
+  const cl::Buffer& triangle_buffer() const { return triangle_; }
+  const cl::Buffer& barycentric_buffer() const { return barycentrics_; }
+  const cl::Buffer& depth_buffer() const { return depth_; }
+  const PixelRegion& region() const { return region_; }
+  VisibilityBuffer read() const;
+  double last_kernel_ms() const { return last_kernel_ms_; }  // all raster kernels of the last call
+
+ private:
+  compute::Context& context_;
+  PixelRegion region_;
+  cl::Buffer triangle_, barycentrics_, depth_;
+  double last_kernel_ms_ = 0;
+};
+
+VisibilityBuffer rasterise_twin(const std::vector<float>& camera_positions,
+                                const std::vector<std::int32_t>& triangles,
+                                const std::vector<std::int32_t>& triangle_ids, const Intrinsics& camera,
+                                const PixelRegion& region);
+
+}  // namespace facelab

@@ -18,6 +18,12 @@ option(FACELAB_BUILD_BENCH "Build the benchmarks in bench/" ON)
 # Kernels are built without contraction (DESIGN.md §5); the twins must round identically.
 add_compile_options(-ffp-contract=off -Wall -Wextra -Wno-unused-parameter)
 
+# Developers who build several trees (or rebuild often) gain from ccache; it is optional.
+find_program(FACELAB_CCACHE ccache)
+if(FACELAB_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${FACELAB_CCACHE})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(FaceLabDependencies)
 include(FaceLabEmbedKernels)

@@ -30,6 +30,7 @@ include(FaceLabEmbedKernels)
 
 add_subdirectory(kernels)
 add_subdirectory(engine)
+add_subdirectory(plugins)
 add_subdirectory(tools/facelab_batch)
 
 if(FACELAB_BUILD_TESTS)

@@ -1,0 +1,1 @@
+# Tests of the faces module (plugin host, landmark files, tracks).

@@ -1,0 +1,1 @@
+# Tests of the plugins in plugins/, loaded through the plugin host.

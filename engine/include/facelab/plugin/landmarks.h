@@ -32,7 +32,9 @@ typedef struct facelab_landmark_detector {
   uint32_t dimensions;  /* 2: (u, v); 3: (u, v, z) with z relative depth in pixels, positive away */
   const char* description;
 
-  /* `config_json` is the actor's `landmarks` object as JSON text (may be "{}"). */
+  /* `config_json` is the actor's `landmarks` object as JSON text (may be "{}"). A relative string under
+   * the key "path" has been made absolute by the host (against the folder of the file that gave the
+   * config: shot.json); other relative paths are the plugin's to resolve, e.g. with find_data_file. */
   int (*create)(const facelab_host_api* host, const char* config_json, void** instance);
   void (*destroy)(void* instance);
 
@@ -50,6 +52,11 @@ typedef struct facelab_landmark_detector {
    * that a face is there at all. Returns FACELAB_OK or an error status. */
   int (*predict)(void* instance, const facelab_image* image, const facelab_box* box, const float* previous,
                  float* points, float* confidence, float* presence);
+
+  /* ABI 1.1 (read it only when struct_size covers it; may be null): the plate frame number of the image
+   * that the following detect/predict calls get, called before each frame's first call. Plugins that
+   * look results up rather than compute them (the `file` plugin) need it; detectors leave it null. */
+  int (*set_frame)(void* instance, int32_t frame);
 } facelab_landmark_detector;
 
 #ifdef __cplusplus

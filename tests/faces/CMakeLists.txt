@@ -1,1 +1,28 @@
 # Tests of the faces module (plugin host, landmark files, tracks).
+
+# Test plugins, one folder each so that a test chooses exactly the libraries its host sees.
+set(_test_plugins ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+function(facelab_test_plugin variant)
+  add_library(test_plugin_${variant} MODULE plugins/test_detector.c)
+  target_link_libraries(test_plugin_${variant} PRIVATE facelab_plugin_abi)
+  target_compile_definitions(test_plugin_${variant} PRIVATE ${ARGN})
+  set_target_properties(test_plugin_${variant} PROPERTIES
+    PREFIX "" OUTPUT_NAME "facelab_test_${variant}" C_VISIBILITY_PRESET hidden
+    LIBRARY_OUTPUT_DIRECTORY ${_test_plugins}/${variant})
+  set(_test_plugin_targets ${_test_plugin_targets} test_plugin_${variant} PARENT_SCOPE)
+endfunction()
+facelab_test_plugin(good)
+facelab_test_plugin(duplicate)  # registers "test_good" again from another file
+facelab_test_plugin(abi2 TEST_ABI_MAJOR=2)
+facelab_test_plugin(no_register TEST_NO_REGISTER)
+facelab_test_plugin(register_fails TEST_REGISTER_FAILS)
+facelab_test_plugin(small_descriptor TEST_DETECTOR_NAME="test_small" TEST_STRUCT_SIZE=8)
+facelab_test_plugin(abi10 TEST_DETECTOR_NAME="test_abi10"
+                    "TEST_STRUCT_SIZE=offsetof(facelab_landmark_detector,set_frame)")
+
+facelab_add_test(test_faces_plugin_host SOURCES test_plugin_host.cpp test_landmark_detector.cpp
+  LIBS facelab_faces LABELS unit)
+target_compile_definitions(test_faces_plugin_host PRIVATE FACELAB_TEST_PLUGINS="${_test_plugins}")
+add_dependencies(test_faces_plugin_host ${_test_plugin_targets})
+
+facelab_add_test(test_faces_landmarks_file SOURCES test_landmarks_file.cpp LIBS facelab_faces LABELS unit)

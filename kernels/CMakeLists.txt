@@ -3,6 +3,8 @@
 # OpenCL C 1.2 through the macros of shared/portable.h).
 set(FACELAB_KERNEL_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/rig.cl
+  ${CMAKE_CURRENT_SOURCE_DIR}/raster.cl
+  ${CMAKE_CURRENT_SOURCE_DIR}/normals.cl
   PARENT_SCOPE)
 set(FACELAB_KERNEL_DIR ${CMAKE_CURRENT_SOURCE_DIR} PARENT_SCOPE)
 

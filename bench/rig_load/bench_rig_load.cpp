@@ -130,10 +130,5 @@ int run(int argc, char** argv) {
 }  // namespace facelab::bench
 
 int main(int argc, char** argv) {
-  try {
-    return facelab::bench::run(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "bench_rig_load: " << e.what() << "\n";
-    return 1;
-  }
+  return facelab::bench::run_main("bench_rig_load", facelab::bench::run, argc, argv);
 }

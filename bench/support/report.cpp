@@ -104,6 +104,15 @@ void Report::write(const std::filesystem::path& dir) const {
   std::cout << "report written to " << path.string() << "\n";
 }
 
+int run_main(const char* name, int (*run)(int, char**), int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << name << ": " << e.what() << "\n";
+    return 1;
+  }
+}
+
 std::filesystem::path report_dir(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; ++i)
     if (std::string(argv[i]) == "--out") return argv[i + 1];

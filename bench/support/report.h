@@ -47,6 +47,9 @@ class Report {
   json::Value doc_;
 };
 
+// A benchmark's main: runs `run` and turns an exception into a message and exit code 1.
+int run_main(const char* name, int (*run)(int, char**), int argc, char** argv);
+
 // The report folder: argv "--out DIR" if given, else "bench/reports" relative to the current folder.
 std::filesystem::path report_dir(int argc, char** argv);
 

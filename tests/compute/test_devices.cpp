@@ -1,6 +1,8 @@
 // Device discovery and selection: what `--device` / FACELAB_DEVICE accept and how a bad spec is reported.
 #include <gtest/gtest.h>
 
+#include "support/test_support.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
@@ -16,27 +18,6 @@ std::string upper(std::string s) {
   return s;
 }
 
-// Sets an environment variable for one test and restores it afterwards.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    if (value)
-      setenv(name, value, 1);
-    else
-      unsetenv(name);
-  }
-  ~ScopedEnv() {
-    if (old_.empty())
-      unsetenv(name_);
-    else
-      setenv(name_, old_.c_str(), 1);
-  }
-
- private:
-  const char* name_;
-  std::string old_;
-};
 
 TEST(ListDevices, FindsAtLeastOneDeviceWithItsProperties) {
   const std::vector<DeviceInfo> devices = list_devices();
@@ -92,7 +73,7 @@ TEST(SelectDevice, IndexPastTheLastDeviceIsAUsageError) {
 }
 
 TEST(SelectDevice, EmptySpecReadsFacelabDevice) {
-  ScopedEnv env("FACELAB_DEVICE", "no-such-accelerator");
+  test::ScopedEnv env("FACELAB_DEVICE", "no-such-accelerator");
   try {
     select_device();
     FAIL() << "expected FACELAB_DEVICE to be used";
@@ -103,7 +84,7 @@ TEST(SelectDevice, EmptySpecReadsFacelabDevice) {
 }
 
 TEST(SelectDevice, DefaultIsTheLargestGpuElseTheFirstDevice) {
-  ScopedEnv env("FACELAB_DEVICE", nullptr);
+  test::ScopedEnv env("FACELAB_DEVICE", nullptr);
   const std::vector<DeviceInfo> devices = list_devices();
   const DeviceInfo* expected = &devices.front();
   for (const DeviceInfo& d : devices)

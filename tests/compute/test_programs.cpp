@@ -17,26 +17,6 @@ const char* kFill = R"(
 __kernel void fill(__global float* out, float value) { out[get_global_id(0)] = value * 2.0f; }
 )";
 
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    if (value)
-      setenv(name, value, 1);
-    else
-      unsetenv(name);
-  }
-  ~ScopedEnv() {
-    if (old_.empty())
-      unsetenv(name_);
-    else
-      setenv(name_, old_.c_str(), 1);
-  }
-
- private:
-  const char* name_;
-  std::string old_;
-};
 
 // Runs `fill` from `program` on 4 floats and returns the first one.
 float run_fill(Context& context, const cl::Program& program, float value) {
@@ -124,7 +104,7 @@ TEST(Program, UnknownKernelNameIsAKernelError) {
 }
 
 TEST(Program, DumpKernelsPrintsTheSourceBeforeBuilding) {
-  ScopedEnv dump("FACELAB_DUMP_KERNELS", "1");
+  test::ScopedEnv dump("FACELAB_DUMP_KERNELS", "1");
   Context context;
   ::testing::internal::CaptureStderr();
   context.program_from_source("fill.cl", kFill);
@@ -156,8 +136,8 @@ TEST(ProgramCache, OtherSourceUnderTheSameNameBuildsAnotherProgram) {
 TEST(ProgramCache, WritesABinaryUnderTheCacheRootWhenPoclCacheDirIsUnset) {
   const fs::path root = test::scratch_dir();
   Context context;  // PoCL has read POCL_CACHE_DIR by now; only FaceLab sees it unset below
-  ScopedEnv pocl("POCL_CACHE_DIR", nullptr);
-  ScopedEnv cache("FACELAB_CACHE", root.c_str());
+  test::ScopedEnv pocl("POCL_CACHE_DIR", nullptr);
+  test::ScopedEnv cache("FACELAB_CACHE", root.c_str());
   context.program_from_source("fill.cl", kFill);
   const std::vector<fs::path> files = files_in(root / "programs");
   ASSERT_EQ(files.size(), 1u);
@@ -168,7 +148,7 @@ TEST(ProgramCache, WritesABinaryUnderTheCacheRootWhenPoclCacheDirIsUnset) {
 TEST(ProgramCache, LeavesTheCacheRootAloneWhenPoclCacheDirIsSet) {
   const fs::path root = test::scratch_dir();
   ASSERT_NE(std::getenv("POCL_CACHE_DIR"), nullptr) << "ctest sets POCL_CACHE_DIR";
-  ScopedEnv cache("FACELAB_CACHE", root.c_str());
+  test::ScopedEnv cache("FACELAB_CACHE", root.c_str());
   Context context;
   context.program_from_source("fill.cl", kFill);
   EXPECT_TRUE(files_in(root / "programs").empty());
@@ -177,8 +157,8 @@ TEST(ProgramCache, LeavesTheCacheRootAloneWhenPoclCacheDirIsSet) {
 TEST(ProgramCache, CachedBinaryGivesAWorkingProgramInANewContext) {
   const fs::path root = test::scratch_dir();
   Context writer;
-  ScopedEnv pocl("POCL_CACHE_DIR", nullptr);
-  ScopedEnv cache("FACELAB_CACHE", root.c_str());
+  test::ScopedEnv pocl("POCL_CACHE_DIR", nullptr);
+  test::ScopedEnv cache("FACELAB_CACHE", root.c_str());
   writer.program_from_source("fill.cl", kFill);
   ASSERT_EQ(files_in(root / "programs").size(), 1u);
 
@@ -189,8 +169,8 @@ TEST(ProgramCache, CachedBinaryGivesAWorkingProgramInANewContext) {
 TEST(ProgramCache, CorruptBinaryIsRebuiltFromSource) {
   const fs::path root = test::scratch_dir();
   Context writer;
-  ScopedEnv pocl("POCL_CACHE_DIR", nullptr);
-  ScopedEnv cache("FACELAB_CACHE", root.c_str());
+  test::ScopedEnv pocl("POCL_CACHE_DIR", nullptr);
+  test::ScopedEnv cache("FACELAB_CACHE", root.c_str());
   writer.program_from_source("fill.cl", kFill);
   const std::vector<fs::path> files = files_in(root / "programs");
   ASSERT_EQ(files.size(), 1u);

@@ -2,18 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include "support/test_support.h"
+
 namespace facelab::json {
 namespace {
 
-Error capture(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no facelab::Error thrown";
-  return Error(ErrorKind::kInternal, "none");
-}
 
 const Value kDoc = parse_text(R"({"camera": {"width": 176, "fx": 1.5, "name": "cam", "frames": [1, "x"]},
                                   "flag": true})", "shot.json");
@@ -33,7 +26,7 @@ TEST(JsonObject, ReadsTypedValues) {
 }
 
 TEST(JsonObject, MissingKeyNamesFileAndDottedKey) {
-  const Error e = capture([] { Object(kDoc, "shot.json").object("camera").get<double>("fy"); });
+  const Error e = test::capture_error([] { Object(kDoc, "shot.json").object("camera").get<double>("fy"); });
   EXPECT_EQ(e.kind(), ErrorKind::kFormat);
   EXPECT_EQ(e.file_path(), "shot.json");
   EXPECT_EQ(e.key_name(), "camera.fy");
@@ -41,34 +34,35 @@ TEST(JsonObject, MissingKeyNamesFileAndDottedKey) {
 }
 
 TEST(JsonObject, WrongTypeNamesTheKey) {
-  const Error e = capture([] { Object(kDoc, "shot.json").object("camera").get<int>("name"); });
+  const Error e = test::capture_error([] { Object(kDoc, "shot.json").object("camera").get<int>("name"); });
   EXPECT_EQ(e.key_name(), "camera.name");
   EXPECT_NE(std::string(e.what()).find("expected an integer"), std::string::npos);
 }
 
 TEST(JsonObject, WrongArrayElementNamesItsIndex) {
-  const Error e = capture([] { Object(kDoc, "shot.json").object("camera").get<std::vector<int>>("frames"); });
+  const Error e = test::capture_error(
+      [] { Object(kDoc, "shot.json").object("camera").get<std::vector<int>>("frames"); });
   EXPECT_EQ(e.key_name(), "camera.frames[1]");
 }
 
 TEST(JsonObject, FractionalNumberIsNotAnInteger) {
-  const Error e = capture([] { Object(kDoc, "shot.json").object("camera").get<int>("fx"); });
+  const Error e = test::capture_error([] { Object(kDoc, "shot.json").object("camera").get<int>("fx"); });
   EXPECT_EQ(e.key_name(), "camera.fx");
 }
 
 TEST(JsonParse, SyntaxErrorNamesTheFile) {
-  const Error e = capture([] { parse_text("{\"a\": }", "broken.json"); });
+  const Error e = test::capture_error([] { parse_text("{\"a\": }", "broken.json"); });
   EXPECT_EQ(e.kind(), ErrorKind::kParse);
   EXPECT_EQ(e.file_path(), "broken.json");
 }
 
 TEST(JsonFormat, AcceptsItsOwnMajorAndRefusesOthers) {
   expect_format(parse_text(R"({"format": "facelab.shot/1"})", "a"), "a", "facelab.shot", 1);
-  const Error other = capture([] {
+  const Error other = test::capture_error([] {
     expect_format(parse_text(R"({"format": "facelab.shot/2"})", "a"), "a", "facelab.shot", 1);
   });
   EXPECT_NE(std::string(other.what()).find("not supported"), std::string::npos);
-  const Error wrong = capture([] {
+  const Error wrong = test::capture_error([] {
     expect_format(parse_text(R"({"format": "facelab.rig/1"})", "a"), "a", "facelab.shot", 1);
   });
   EXPECT_EQ(wrong.key_name(), "format");

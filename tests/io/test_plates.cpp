@@ -19,15 +19,6 @@ namespace {
 
 constexpr int kWidth = 8, kHeight = 6;
 
-Error capture(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no facelab::Error thrown";
-  return Error(ErrorKind::kInternal, "none");
-}
 
 // The 8-bit code of pixel (x, y), channel c of frame n in the fixtures: distinct per frame, pixel and channel.
 int code(int n, int x, int y, int c) { return (n * 37 + x * 23 + y * 11 + c * 71) % 256; }
@@ -193,7 +184,7 @@ TEST(ImageSequence, FrameOfAnotherSizeIsAnErrorNamingThatFrame) {
   const fs::path dir = test::scratch_dir();
   write_sequence(dir, ".exr", 1, 3);
   write_fixture(dir / "plate.0002.exr", 2, kWidth, kHeight + 2);
-  const Error e = capture([&] { Plates(source(dir / "plate.####.exr")); });
+  const Error e = test::capture_error([&] { Plates(source(dir / "plate.####.exr")); });
   EXPECT_EQ(e.kind(), ErrorKind::kValidation);
   EXPECT_EQ(e.frame_number(), 2);
   EXPECT_EQ(e.file_path(), (dir / "plate.0002.exr").string());
@@ -203,7 +194,7 @@ TEST(ImageSequence, GapIsAnErrorNamingTheMissingFrame) {
   const fs::path dir = test::scratch_dir();
   write_sequence(dir, ".exr", 1, 4);
   fs::remove(dir / "plate.0003.exr");
-  const Error e = capture([&] { Plates(source(dir / "plate.####.exr")); });
+  const Error e = test::capture_error([&] { Plates(source(dir / "plate.####.exr")); });
   EXPECT_EQ(e.kind(), ErrorKind::kValidation);
   EXPECT_EQ(e.frame_number(), 3);
   EXPECT_EQ(e.file_path(), (dir / "plate.0003.exr").string());
@@ -211,14 +202,14 @@ TEST(ImageSequence, GapIsAnErrorNamingTheMissingFrame) {
 
 TEST(ImageSequence, MissingFolderIsAnIoErrorNamingThePath) {
   const fs::path pattern = test::scratch_dir() / "absent" / "plate.####.exr";
-  const Error e = capture([&] { Plates(source(pattern)); });
+  const Error e = test::capture_error([&] { Plates(source(pattern)); });
   EXPECT_EQ(e.kind(), ErrorKind::kIo);
   EXPECT_EQ(e.file_path(), pattern.string());
 }
 
 TEST(ImageSequence, PatternMatchingNothingIsAnIoError) {
   const fs::path pattern = test::scratch_dir() / "plate.####.exr";
-  const Error e = capture([&] { Plates(source(pattern)); });
+  const Error e = test::capture_error([&] { Plates(source(pattern)); });
   EXPECT_EQ(e.kind(), ErrorKind::kIo);
   EXPECT_EQ(e.file_path(), pattern.string());
 }
@@ -226,7 +217,7 @@ TEST(ImageSequence, PatternMatchingNothingIsAnIoError) {
 TEST(ImageSequence, FrameOutsideTheRangeIsAValidationErrorWithTheFrame) {
   const fs::path pattern = write_sequence(test::scratch_dir(), ".exr", 1, 2);
   Plates plates(source(pattern));
-  const Error e = capture([&] { plates.frame(3); });
+  const Error e = test::capture_error([&] { plates.frame(3); });
   EXPECT_EQ(e.kind(), ErrorKind::kValidation);
   EXPECT_EQ(e.frame_number(), 3);
   EXPECT_EQ(e.file_path(), pattern.string());
@@ -263,7 +254,7 @@ TEST(FrameCache, KeepsTheMostRecentlyUsedFrames) {
                                           ("plate.000" + std::to_string(n) + ".exr"));
   EXPECT_EQ(plates.frame(1).pixel(0, 0)[0], value(1, 0, 0, 0));
   EXPECT_EQ(plates.frame(3).pixel(0, 0)[0], value(3, 0, 0, 0));
-  EXPECT_EQ(capture([&] { plates.frame(2); }).kind(), ErrorKind::kIo);
+  EXPECT_EQ(test::capture_error([&] { plates.frame(2); }).kind(), ErrorKind::kIo);
 }
 
 TEST(Srgb8, EightBitPlateComesBackAsItsOwnCodes) {
@@ -308,7 +299,7 @@ TEST(WriteImage, PixelCountThatDoesNotMatchTheSizeIsRefused) {
   image.height = 2;
   image.rgb.assign(9, 0.0f);
   const fs::path path = test::scratch_dir() / "bad.exr";
-  const Error e = capture([&] { write_image(path, image); });
+  const Error e = test::capture_error([&] { write_image(path, image); });
   EXPECT_EQ(e.file_path(), path.string());
   EXPECT_FALSE(fs::exists(path));
 }
@@ -362,14 +353,14 @@ TEST(Movie, BackwardJumpReturnsTheSamePixelsAsTheFirstRead) {
 
 TEST(Movie, MissingFileIsAnIoErrorNamingThePath) {
   const fs::path path = test::scratch_dir() / "absent.mp4";
-  const Error e = capture([&] { Plates(source(path)); });
+  const Error e = test::capture_error([&] { Plates(source(path)); });
   EXPECT_EQ(e.kind(), ErrorKind::kIo);
   EXPECT_EQ(e.file_path(), path.string());
 }
 
 TEST(Movie, FrameOutsideTheRangeNamesTheFrame) {
   Plates plates(source(test::shared_path("plates/carphone/carphone.mp4")));
-  const Error e = capture([&] { plates.frame(121); });
+  const Error e = test::capture_error([&] { plates.frame(121); });
   EXPECT_EQ(e.kind(), ErrorKind::kValidation);
   EXPECT_EQ(e.frame_number(), 121);
 }

@@ -15,15 +15,6 @@ namespace {
 
 constexpr int kPlateWidth = 16, kPlateHeight = 12;
 
-Error capture(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no facelab::Error thrown";
-  return Error(ErrorKind::kInternal, "none");
-}
 
 // A shot folder: plates/plate.0001-0005.png (16×12), rigs/face/rig.json, and shot.json naming them.
 struct ShotFixture {
@@ -55,7 +46,7 @@ struct ShotFixture {
 
   Error error_reading() const {
     const fs::path path = write();
-    Error e = capture([&] { read_shot(path); });
+    Error e = test::capture_error([&] { read_shot(path); });
     EXPECT_EQ(e.file_path(), path.string()) << e.what();
     return e;
   }
@@ -133,7 +124,7 @@ TEST(ShotFile, WrittenPathsAreRelativeToTheNewFile) {
 TEST(ShotFile, BadJsonIsAParseErrorNamingTheFile) {
   const fs::path path = test::scratch_dir() / "shot.json";
   write_file_atomic(path, "{ \"format\": \"facelab.shot/1\", ");
-  const Error e = capture([&] { read_shot(path); });
+  const Error e = test::capture_error([&] { read_shot(path); });
   EXPECT_EQ(e.kind(), ErrorKind::kParse);
   EXPECT_EQ(e.file_path(), path.string());
 }
@@ -299,7 +290,7 @@ TEST(ShotFile, UnknownActorNameIsAUsageErrorNamingTheShot) {
   const fs::path path = ShotFixture().write();
   const Shot shot = read_shot(path);
   EXPECT_EQ(shot.actor("actor1").name, "actor1");
-  const Error e = capture([&] { shot.actor("actor2"); });
+  const Error e = test::capture_error([&] { shot.actor("actor2"); });
   EXPECT_EQ(e.kind(), ErrorKind::kUsage);
   EXPECT_EQ(fs::path(e.file_path()), shot.file);
 }

@@ -15,15 +15,6 @@ namespace facelab {
 namespace fs = std::filesystem;
 namespace {
 
-Error capture(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no facelab::Error thrown";
-  return Error(ErrorKind::kInternal, "none");
-}
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
 
@@ -172,7 +163,7 @@ TEST(SolutionFile, FindsActorsAndFramesByName) {
 
 TEST(SolutionFile, WeightCountDifferingFromExpressionsNamesTheKey) {
   const fs::path path = write_edited([](json::Value& d) { frame_json(d, 1)["weights"].push_back(0.5); });
-  const Error e = capture([&] { read_solution(path); });
+  const Error e = test::capture_error([&] { read_solution(path); });
   EXPECT_EQ(e.file_path(), path.string());
   EXPECT_EQ(e.key_name(), "actors[0].frames[1].weights");
   EXPECT_NE(e.message().find("count differs from expressions"), std::string::npos);
@@ -180,38 +171,38 @@ TEST(SolutionFile, WeightCountDifferingFromExpressionsNamesTheKey) {
 
 TEST(SolutionFile, OkFrameWithoutPoseNamesTheKey) {
   const fs::path path = write_edited([](json::Value& d) { frame_json(d, 0)["pose"] = nullptr; });
-  const Error e = capture([&] { read_solution(path); });
+  const Error e = test::capture_error([&] { read_solution(path); });
   EXPECT_EQ(e.key_name(), "actors[0].frames[0].pose");
 }
 
 TEST(SolutionFile, NotOkFrameWithAPoseNamesTheKey) {
   const fs::path path = write_edited([](json::Value& d) { frame_json(d, 2)["pose"] = frame_json(d, 0)["pose"]; });
-  const Error e = capture([&] { read_solution(path); });
+  const Error e = test::capture_error([&] { read_solution(path); });
   EXPECT_EQ(e.key_name(), "actors[0].frames[2].pose");
 }
 
 TEST(SolutionFile, LightThatIsNotNineByThreeNamesTheKey) {
   const fs::path path = write_edited([](json::Value& d) { frame_json(d, 1)["light"].erase(8); });
-  const Error e = capture([&] { read_solution(path); });
+  const Error e = test::capture_error([&] { read_solution(path); });
   EXPECT_EQ(e.file_path(), path.string());
   EXPECT_EQ(e.key_name(), "actors[0].frames[1].light");
 }
 
 TEST(SolutionFile, LightRowWithTwoChannelsNamesTheRow) {
   const fs::path path = write_edited([](json::Value& d) { d["actors"][0]["light"][4].erase(2); });
-  const Error e = capture([&] { read_solution(path); });
+  const Error e = test::capture_error([&] { read_solution(path); });
   EXPECT_EQ(e.key_name(), "actors[0].light[4]");
 }
 
 TEST(SolutionFile, DuplicateFrameNamesTheKey) {
   const fs::path path = write_edited([](json::Value& d) { frame_json(d, 1)["frame"] = 1; });
-  const Error e = capture([&] { read_solution(path); });
+  const Error e = test::capture_error([&] { read_solution(path); });
   EXPECT_EQ(e.key_name(), "actors[0].frames[1].frame");
 }
 
 TEST(SolutionFile, UnknownStatusNamesTheKey) {
   const fs::path path = write_edited([](json::Value& d) { frame_json(d, 3)["status"] = "crashed"; });
-  const Error e = capture([&] { read_solution(path); });
+  const Error e = test::capture_error([&] { read_solution(path); });
   EXPECT_EQ(e.kind(), ErrorKind::kFormat);
   EXPECT_EQ(e.file_path(), path.string());
   EXPECT_EQ(e.key_name(), "actors[0].frames[3].status");
@@ -219,13 +210,13 @@ TEST(SolutionFile, UnknownStatusNamesTheKey) {
 
 TEST(SolutionFile, MatrixThatDisagreesWithThePoseNamesTheKey) {
   const fs::path path = write_edited([](json::Value& d) { frame_json(d, 0)["pose"]["matrix"][2][3] = 61.0; });
-  const Error e = capture([&] { read_solution(path); });
+  const Error e = test::capture_error([&] { read_solution(path); });
   EXPECT_EQ(e.key_name(), "actors[0].frames[0].pose.matrix");
 }
 
 TEST(SolutionFile, WrongFormatNameIsRefused) {
   const fs::path path = write_edited([](json::Value& d) { d["format"] = "facelab.shot/1"; });
-  const Error e = capture([&] { read_solution(path); });
+  const Error e = test::capture_error([&] { read_solution(path); });
   EXPECT_EQ(e.key_name(), "format");
 }
 
@@ -233,7 +224,7 @@ TEST(SolutionFile, WritingANonFiniteValueNamesTheKey) {
   Solution s = test_solution();
   s.actors[0].frames[1].weights[1] = std::nan("");
   const fs::path path = test::scratch_dir() / "solution.json";
-  const Error e = capture([&] { write_solution(path, s); });
+  const Error e = test::capture_error([&] { write_solution(path, s); });
   EXPECT_EQ(e.key_name(), "actors[0].frames[1].weights[1]");
   EXPECT_FALSE(fs::exists(path));
 }
@@ -241,7 +232,7 @@ TEST(SolutionFile, WritingANonFiniteValueNamesTheKey) {
 TEST(SolutionFile, WritingWrongWeightCountNamesTheKey) {
   Solution s = test_solution();
   s.actors[0].frames[0].weights.pop_back();
-  const Error e = capture([&] { write_solution(test::scratch_dir() / "solution.json", s); });
+  const Error e = test::capture_error([&] { write_solution(test::scratch_dir() / "solution.json", s); });
   EXPECT_EQ(e.key_name(), "actors[0].frames[0].weights");
 }
 

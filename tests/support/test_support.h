@@ -3,7 +3,10 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
+
+#include "facelab/error.h"
 
 namespace facelab::test {
 
@@ -16,5 +19,22 @@ std::filesystem::path shared_path(const std::string& relative);
 
 // A new empty folder under the build tree's test scratch area, unique to the running test.
 std::filesystem::path scratch_dir();
+
+// Runs `f` and returns the facelab::Error it throws; records a test failure when it throws none.
+Error capture_error(const std::function<void()>& f);
+
+// Sets (or, with value nullptr, unsets) an environment variable for one scope and restores it after.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value);
+  ~ScopedEnv();
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  std::string name_;
+  bool had_value_ = false;
+  std::string old_;
+};
 
 }  // namespace facelab::test

@@ -18,7 +18,8 @@ struct VertexTriangles {
 };
 
 // Built from a triangle list (triangle_count × 3 vertex ids), optionally restricted to a subset of triangle
-// ids (e.g. only opaque regions); vertices on no listed triangle get an empty row (normal 0).
+// ids (e.g. only opaque regions); vertices on no listed triangle get an empty row (normal 0). A vertex id or
+// subset entry out of range is Error(kValidation).
 VertexTriangles build_vertex_triangles(const std::vector<std::int32_t>& triangles, int vertex_count,
                                        const std::vector<std::int32_t>& triangle_subset = {});
 
@@ -27,6 +28,7 @@ class NormalsKernel {
   NormalsKernel(compute::Context& context, const std::vector<std::int32_t>& triangles, int vertex_count,
                 const VertexTriangles& adjacency);
   // positions: vertex_count × 3 floats on the device (any space; normals come out in the same space).
+  // Runs the kernel and waits for it.
   void compute(const cl::Buffer& positions);
   const cl::Buffer& normals() const { return normals_; }  // vertex_count × 3, unit length (0 if empty)
   std::vector<float> read() const;

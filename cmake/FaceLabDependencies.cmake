@@ -8,6 +8,7 @@ find_package(OpenMesh REQUIRED)           # no version file in Debian's package:
 find_package(OpenImageIO REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(Threads REQUIRED)
+find_package(embree 3 REQUIRED)          # Embree 3.13 (Debian has no Embree 4): vertex visibility
 if(FACELAB_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

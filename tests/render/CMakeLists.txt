@@ -1,6 +1,12 @@
 facelab_add_test(test_render_rig_eval SOURCES test_rig_eval.cpp LIBS facelab_render LABELS unit)
 facelab_add_test(test_render_rig_eval_ict SOURCES test_rig_eval_ict.cpp LIBS facelab_render facelab_rig
                  LABELS rig)
+facelab_add_test(test_render_shading SOURCES test_shading.cpp LIBS facelab_render facelab_kernel_headers
+                 LABELS unit)
+facelab_add_test(test_render_vertex_visibility SOURCES test_vertex_visibility.cpp LIBS facelab_render
+                 LABELS unit)
+facelab_add_test(test_render_vertex_visibility_ict SOURCES test_vertex_visibility_ict.cpp
+                 LIBS facelab_render facelab_rig LABELS rig)
 facelab_add_test(test_render_raster SOURCES test_raster.cpp LIBS facelab_render LABELS unit)
 facelab_add_test(test_render_raster_ict SOURCES test_raster_ict.cpp LIBS facelab_render facelab_rig LABELS rig)
 facelab_add_test(test_render_normals SOURCES test_normals.cpp LIBS facelab_render LABELS unit)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "facelab/compute.h"
@@ -12,35 +13,50 @@
 namespace facelab {
 
 // Row k (k = l² + l + m) holds (R, G, B); irradiance/π is folded in (a constant environment of radiance R
-// is L₀ = R / 0.282095, all other rows 0).
+// is L₀ = R / 0.282095, all other rows 0). Contiguous: the 27 floats the kernels take.
 using ShLight = std::array<std::array<float, 3>, 9>;
 ShLight constant_light(float r, float g, float b);
+// The light for radiance SH coefficients ℓ (the environment's own projection onto the basis): the cosine
+// lobe folded in, L_k = (Â_l / π) ℓ_k with Â = (π, 2π/3, π/4) for bands l = 0, 1, 2.
+ShLight irradiance_from_radiance(const ShLight& radiance);
 
 // The shaded region: RGB per pixel of the visibility buffer's region (0 where empty) and a coverage mask.
 struct ShadedImage {
   PixelRegion region;
-  std::vector<float> rgb;    // 3 per pixel
-  std::vector<float> mask;   // 1 where a triangle covers the pixel, else 0
+  std::vector<float> rgb;   // 3 per pixel
+  std::vector<float> mask;  // 1 where a triangle covers the pixel, else 0
 };
 
 class Shader {
  public:
   explicit Shader(compute::Context& context);
-  // normals and albedo: vertex_count × 3 floats on the device; triangles as given to the rasteriser.
-  void shade(const Rasteriser& visibility, const cl::Buffer& triangles, const cl::Buffer& normals,
-             const cl::Buffer& albedo, const ShLight& light);
+
+  // Shades the region of a visibility buffer held on the device (layouts as VisibilityBuffer:
+  // pixel_triangles one int per pixel, −1 where empty; pixel_barycentrics (b1, b2) per pixel), e.g. a
+  // Rasteriser's triangle_buffer() and barycentric_buffer(). triangles: 3 vertex ids per triangle id, as
+  // given to the rasteriser; normals (camera space) and albedo: 3 floats per vertex. Waits for the kernel.
+  void shade(const PixelRegion& region, const cl::Buffer& pixel_triangles, const cl::Buffer& pixel_barycentrics,
+             const cl::Buffer& triangles, const cl::Buffer& normals, const cl::Buffer& albedo,
+             const ShLight& light);
+
+  // Device buffers of the last call: rgb 3 floats per pixel, mask 1 float per pixel (possibly longer than
+  // the region).
   const cl::Buffer& rgb_buffer() const { return rgb_; }
+  const cl::Buffer& mask_buffer() const { return mask_; }
+  const PixelRegion& region() const { return region_; }
   ShadedImage read() const;
   double last_kernel_ms() const { return last_kernel_ms_; }
 
  private:
   compute::Context& context_;
   PixelRegion region_;
-  cl::Buffer rgb_, light_;
+  long capacity_ = 0;  // pixels the rgb and mask buffers hold
+  cl::Buffer rgb_, mask_, light_;
   cl::Kernel kernel_;
   double last_kernel_ms_ = 0;
 };
 
+// The twin: the kernel's arithmetic (shared/shading.h) on host copies.
 ShadedImage shade_twin(const VisibilityBuffer& visibility, const std::vector<std::int32_t>& triangles,
                        const std::vector<float>& normals, const std::vector<float>& albedo,
                        const ShLight& light);

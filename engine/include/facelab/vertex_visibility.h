@@ -10,19 +10,31 @@
 
 namespace facelab {
 
+struct Rig;
+
+// Where the segment from the camera centre to a vertex ends, relative to its length: a point is never
+// hidden by the surface it lies on.
+constexpr float kVisibilityRayEnd = 1.0f - 1e-4f;
+
+// The ids of the triangles that can hide a point, in increasing order: every triangle except those of the
+// translucent regions (eyelashes, lacrimal_fluid, eye_blend, eye_occlusion). A rig without regions is
+// opaque everywhere; regions given as vertex lists have no faces and exclude nothing.
+std::vector<std::int32_t> opaque_triangles(const Rig& rig);
+
 class VertexVisibility {
  public:
   // triangles: the mesh's triangle list (triangle_count × 3 vertex ids); occluders: the ids of the
-  // triangles that can hide a point (opaque regions; not lashes or eye cards).
+  // triangles that can hide a point (opaque_triangles for a rig). Errors: an id out of range is kUsage.
   VertexVisibility(const std::vector<std::int32_t>& triangles, int vertex_count,
                    const std::vector<std::int32_t>& occluders);
   ~VertexVisibility();
   VertexVisibility(VertexVisibility&&) noexcept;
   VertexVisibility& operator=(VertexVisibility&&) noexcept;
 
-  // New camera-space positions (vertex_count × 3): refits the BVH (the first call builds it).
+  // New camera-space positions (vertex_count × 3): the first call builds the BVH, later calls refit it
+  // (same topology, so no rebuild).
   void update(const std::vector<float>& camera_positions);
-  // 1 for each vertex the camera sees, else 0.
+  // 1 for each vertex the camera sees, else 0. Needs update() first (else kUsage).
   std::vector<std::uint8_t> visible(const std::vector<int>& vertices) const;
 
  private:
@@ -30,7 +42,7 @@ class VertexVisibility {
   std::unique_ptr<State> state_;
 };
 
-// Back-face test for comparison: visible when the area-weighted vertex normal faces the camera.
+// Back-face test, for comparison: visible when the vertex normal faces the camera, n · (0 − X) > 0.
 std::vector<std::uint8_t> visible_by_normal(const std::vector<float>& camera_positions,
                                             const std::vector<float>& camera_normals,
                                             const std::vector<int>& vertices);

@@ -1,6 +1,6 @@
 # Rendering on the device: rig evaluation (with its C++ twin) so far; normals, rasteriser, shading and
 # review renders follow (DESIGN.md §3, §5).
-add_library(facelab_render STATIC rig_eval.cpp visibility_buffer.cpp normals.cpp)
+add_library(facelab_render STATIC rig_eval.cpp visibility_buffer.cpp normals.cpp shading.cpp vertex_visibility.cpp)
 target_link_libraries(facelab_render
   PUBLIC facelab_compute facelab_io facelab_rig
-  PRIVATE facelab_kernel_headers)
+  PRIVATE facelab_kernel_headers embree)

@@ -1,1 +1,2 @@
 # Tests of the plugins in plugins/, loaded through the plugin host.
+add_subdirectory(mediapipe478)

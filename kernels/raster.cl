@@ -1,14 +1,16 @@
 /* Visibility-buffer rasterisation (DESIGN.md §5) in two passes over a region of interest:
    raster_cover, one work-item per listed triangle, min-combines the key (bits(z) << 32 | triangle id) of every
-   pixel centre it covers into `keys` (cleared to RASTER_EMPTY_KEY by the host); raster_resolve, one
-   work-item per pixel, recomputes the winner's depth and barycentrics from its triangle. Coverage, depth and
+   pixel centre it covers into `keys` (cleared to RASTER_EMPTY_KEY by the host) and keeps the triangle's setup
+   in `setups` (indexed by triangle id); raster_resolve, one work-item per pixel, recomputes the winner's
+   depth and barycentrics from that setup. Coverage, depth and
    barycentrics come from shared/raster.h, which rasterise_twin shares, so ids match exactly.
 
    Why 64-bit atomic min and not tile binning: the key order is exactly the (z, id) order, so the result does
    not depend on scheduling, and the whole raster is one fill, one pass over triangles and one over pixels.
    Binning needs a per-tile list pass, a prefix sum and a per-tile loop in id order; on the face region
-   (18.5k triangles of a few pixels each) a triangle touches one or two tiles, so binning adds passes without
-   removing contention: measured in bench/render (bench/reports/render.json, "raster_method").
+   (18.5k triangles of a few pixels each) a triangle touches one or two tiles, so binning adds passes where
+   contention is already low. bench/render measures atom_min against the CAS loop (within noise of each
+   other on PoCL); a binning variant was not built, so that half of the choice is argued, not measured.
 
    Without cl_khr_int64_extended_atomics the host builds with -DRASTER_CAS_MIN: the same minimum through an
    atom_cmpxchg loop on cl_khr_int64_base_atomics (DESIGN.md §9). Positions are read with the buffer
@@ -55,12 +57,13 @@ inline void raster_min(volatile __global ulong* key, ulong candidate) {
 __kernel void raster_cover(__global const float* positions, int vertex_capacity,
                            __global const int* triangles, int triangle_capacity,
                            __global const int* triangle_ids, int count, float4 camera, int4 region,
-                           volatile __global ulong* keys) {
+                           volatile __global ulong* keys, __global RasterTriangle* setups) {
   const int k = get_global_id(0);
   if (k >= count) return;
   const int id = triangle_ids[k];
   RasterTriangle t;
   if (!raster_load(positions, vertex_capacity, triangles, triangle_capacity, id, camera, region, &t)) return;
+  setups[id] = t;
 
   const int width = region.z - region.x;
   raster_i64 row[3];
@@ -76,23 +79,20 @@ __kernel void raster_cover(__global const float* positions, int vertex_capacity,
   }
 }
 
-/* Global size: the region's width × height. */
-__kernel void raster_resolve(__global const float* positions, int vertex_capacity,
-                             __global const int* triangles, int triangle_capacity, float4 camera,
-                             int4 region, __global const ulong* keys, __global int* pixel_triangle,
-                             __global float* pixel_barycentrics, __global float* pixel_depth) {
-  const int i = get_global_id(0), j = get_global_id(1);
+/* One work-item per pixel of the region, row by row (the global size may be padded beyond it). */
+__kernel void raster_resolve(__global const RasterTriangle* setups, int4 region, __global const ulong* keys,
+                             __global int* pixel_triangle, __global float* pixel_barycentrics,
+                             __global float* pixel_depth) {
+  const size_t at = get_global_id(0);
   const int width = region.z - region.x;
-  if (i >= width || j >= region.w - region.y) return;
-  const size_t at = (size_t)j * width + i;
+  if (at >= (size_t)width * (region.w - region.y)) return;
+  const int i = (int)(at % width), j = (int)(at / width);
   const ulong key = keys[at];
   int id = -1;
   float z = 0.0f, b[2] = {0.0f, 0.0f};
-  RasterTriangle t;
-  if (key != RASTER_EMPTY_KEY &&
-      raster_load(positions, vertex_capacity, triangles, triangle_capacity, (int)(uint)key, camera, region,
-                  &t)) {
+  if (key != RASTER_EMPTY_KEY) {
     id = (int)(uint)key;
+    const RasterTriangle t = setups[id];
     raster_i64 e[3];
     raster_edges_at(&t, region.x + i, region.y + j, e);
     z = raster_depth(&t, e);

@@ -59,9 +59,9 @@ struct Mesh {
 };
 
 VisibilityBuffer rasterise_on_device(const Mesh& mesh, const std::vector<std::int32_t>& ids,
-                                     const PixelRegion& region) {
+                                     const PixelRegion& region, DepthTest depth_test = DepthTest::kDeviceDefault) {
   compute::Context context;
-  Rasteriser rasteriser(context);
+  Rasteriser rasteriser(context, depth_test);
   rasteriser.rasterise(device_copy(context, mesh.positions), device_copy(context, mesh.triangles),
                        device_copy(context, ids), static_cast<int>(ids.size()), camera(), region);
   return rasteriser.read();
@@ -142,6 +142,13 @@ TEST_P(RandomSoup, KernelMatchesTheTwinInARegionAndASubset) {
   const auto diff = compare(rasterise_on_device(mesh, subset, region), twin);
   EXPECT_TRUE(diff.within_tolerance()) << diff;
   for (std::int32_t id : twin.triangle) EXPECT_TRUE(id < 0 || id % 3 != 1) << "triangle " << id << " was not listed";
+}
+
+TEST_P(RandomSoup, CompareExchangeDepthTestMatchesTheTwin) {
+  const Mesh mesh = random_soup(GetParam());
+  const VisibilityBuffer twin = rasterise_twin(mesh.positions, mesh.triangles, mesh.all_ids(), camera(), kPlate);
+  const auto diff = compare(rasterise_on_device(mesh, mesh.all_ids(), kPlate, DepthTest::kCompareExchange), twin);
+  EXPECT_TRUE(diff.within_tolerance()) << diff;
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, RandomSoup, ::testing::Values(1u, 2u, 3u));

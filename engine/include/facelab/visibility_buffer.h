@@ -33,6 +33,11 @@ struct VisibilityBuffer {
 PixelRegion bounding_region(const std::vector<float>& pixels, const std::vector<int>& vertices, int width,
                             int height, int margin = 1);
 
+// How raster_cover min-combines depth keys: 64-bit atom_min (cl_khr_int64_extended_atomics), or an
+// atom_cmpxchg loop (cl_khr_int64_base_atomics only). Both give the same buffer; the default takes atom_min
+// where the device has it. The choice is for benchmarks and drivers whose atom_min is slow.
+enum class DepthTest { kDeviceDefault, kAtomicMin, kCompareExchange };
+
 // Rasterises triangles given by id into a visibility buffer: coverage by pixel centre (top-left rule, edge
 // functions in 64-bit integers on vertices snapped to 1/256 px), depth order (z, triangle id) so equal depths
 // resolve to the lower id. Both sides of a triangle are drawn; triangles with a vertex at camera z <= 1e-3
@@ -40,7 +45,8 @@ PixelRegion bounding_region(const std::vector<float>& pixels, const std::vector<
 // raster is undistorted, DESIGN.md §4). kernels/shared/raster.h says why.
 class Rasteriser {
  public:
-  explicit Rasteriser(compute::Context& context);
+  // Error(kDevice) when the device lacks the atomics `depth_test` needs.
+  explicit Rasteriser(compute::Context& context, DepthTest depth_test = DepthTest::kDeviceDefault);
 
   // camera_positions: vertex_count × 3 floats on the device; triangles: all the mesh's triangles
   // (triangle_count × 3 ids) on the device; triangle_ids: which of them to draw (ids stay global). Ids and
@@ -65,6 +71,8 @@ class Rasteriser {
   PixelRegion region_;
   long capacity_ = 0;  // pixels the buffers hold
   cl::Buffer keys_;    // (bits(z) << 32 | id) per pixel, the depth test's state
+  cl::Buffer setups_;  // per triangle id: its setup, from the cover pass for the resolve pass
+  std::size_t setup_capacity_ = 0;  // bytes
   cl::Buffer triangle_, barycentrics_, depth_;
   cl::Kernel cover_, resolve_;
   double last_kernel_ms_ = 0;

@@ -10,6 +10,13 @@
 namespace facelab {
 namespace {
 
+// Work-group sizes, with the global sizes padded to them: left to itself, PoCL takes a divisor of the
+// global size, often tiny for a region's pixel count, and pays its per-group overhead for every few items.
+constexpr std::size_t kCoverGroup = 64;
+constexpr std::size_t kResolveGroup = 256;
+
+std::size_t padded(std::size_t items, std::size_t group) { return (items + group - 1) / group * group; }
+
 struct FloatCamera {
   float intrinsics[4];  // fx, fy, cx, cy
 };
@@ -83,13 +90,17 @@ PixelRegion bounding_region(const std::vector<float>& pixels, const std::vector<
   return region;
 }
 
-Rasteriser::Rasteriser(compute::Context& context) : context_(context) {
+Rasteriser::Rasteriser(compute::Context& context, DepthTest depth_test) : context_(context) {
   const compute::DeviceInfo& device = context_.device();
-  if (!device.int64_base_atomics)
-    throw Error(ErrorKind::kDevice, device.name + " lacks cl_khr_int64_base_atomics, which the rasteriser's "
-                                                  "depth test needs")
+  if (depth_test == DepthTest::kDeviceDefault)
+    depth_test = device.int64_extended_atomics ? DepthTest::kAtomicMin : DepthTest::kCompareExchange;
+  const bool atomic_min = depth_test == DepthTest::kAtomicMin;
+  if (!device.int64_base_atomics || (atomic_min && !device.int64_extended_atomics))
+    throw Error(ErrorKind::kDevice, device.name + " lacks " +
+                                        (atomic_min ? "cl_khr_int64_extended_atomics" : "cl_khr_int64_base_atomics") +
+                                        ", which the rasteriser's depth test needs")
         .kernel("raster.cl");
-  const std::string options = device.int64_extended_atomics ? "" : "-DRASTER_CAS_MIN";
+  const std::string options = atomic_min ? "" : "-DRASTER_CAS_MIN";
   cover_ = context_.kernel("raster.cl", "raster_cover", options);
   resolve_ = context_.kernel("raster.cl", "raster_resolve", options);
 }
@@ -125,6 +136,14 @@ void Rasteriser::rasterise(const cl::Buffer& camera_positions, const cl::Buffer&
   const int vertex_capacity = static_cast<int>(camera_positions.getInfo<CL_MEM_SIZE>() / (3 * sizeof(float)));
   const int triangle_capacity = static_cast<int>(triangles.getInfo<CL_MEM_SIZE>() / (3 * sizeof(cl_int)));
 
+  const std::size_t setup_bytes = sizeof(RasterTriangle) * std::max(triangle_capacity, 1);
+  if (setup_bytes > setup_capacity_) {
+    cl_int status = CL_SUCCESS;
+    setups_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, setup_bytes, nullptr, &status);
+    compute::check(status, "allocating the triangle setups", "raster_cover");
+    setup_capacity_ = setup_bytes;
+  }
+
   const cl::CommandQueue& queue = context_.queue();
   cl::Event clear, cover, resolve;
   const cl_ulong empty = RASTER_EMPTY_KEY;
@@ -142,25 +161,23 @@ void Rasteriser::rasterise(const cl::Buffer& camera_positions, const cl::Buffer&
     cover_.setArg(arg++, camera_arg);
     cover_.setArg(arg++, region_arg);
     cover_.setArg(arg++, keys_);
-    compute::check(queue.enqueueNDRangeKernel(cover_, cl::NullRange, cl::NDRange(triangle_id_count),
-                                              cl::NullRange, nullptr, &cover),
+    cover_.setArg(arg++, setups_);
+    const std::size_t group = std::min(kCoverGroup, context_.device().max_work_group_size);
+    compute::check(queue.enqueueNDRangeKernel(cover_, cl::NullRange, cl::NDRange(padded(triangle_id_count, group)),
+                                              cl::NDRange(group), nullptr, &cover),
                    "enqueueing the triangle coverage", "raster_cover");
   }
 
   int arg = 0;
-  resolve_.setArg(arg++, camera_positions);
-  resolve_.setArg(arg++, vertex_capacity);
-  resolve_.setArg(arg++, triangles);
-  resolve_.setArg(arg++, triangle_capacity);
-  resolve_.setArg(arg++, camera_arg);
+  resolve_.setArg(arg++, setups_);
   resolve_.setArg(arg++, region_arg);
   resolve_.setArg(arg++, keys_);
   resolve_.setArg(arg++, triangle_);
   resolve_.setArg(arg++, barycentrics_);
   resolve_.setArg(arg++, depth_);
-  compute::check(queue.enqueueNDRangeKernel(resolve_, cl::NullRange,
-                                            cl::NDRange(region.width(), region.height()), cl::NullRange,
-                                            nullptr, &resolve),
+  const std::size_t group = std::min(kResolveGroup, context_.device().max_work_group_size);
+  compute::check(queue.enqueueNDRangeKernel(resolve_, cl::NullRange, cl::NDRange(padded(pixels, group)),
+                                            cl::NDRange(group), nullptr, &resolve),
                  "enqueueing the visibility resolve", "raster_resolve");
   compute::check(resolve.wait(), "running the rasteriser", "raster_resolve");
   last_kernel_ms_ = compute::elapsed_ms(clear) + compute::elapsed_ms(resolve) +

@@ -1,0 +1,1 @@
+facelab_add_bench(bench_render SOURCES bench_render.cpp LIBS facelab_render facelab_rig)

@@ -32,9 +32,10 @@ FL_FN void fl_interpolate3(FL_GLOBAL const float* attribute, const int* vertices
 FL_FN void fl_normalise3(float* n) {
   const float length = FL_SQRT((n[0] * n[0] + n[1] * n[1]) + n[2] * n[2]);
   if (length > 0.0f) {
-    n[0] = n[0] / length;
-    n[1] = n[1] / length;
-    n[2] = n[2] / length;
+    const float inverse = 1.0f / length;
+    n[0] = n[0] * inverse;
+    n[1] = n[1] * inverse;
+    n[2] = n[2] * inverse;
   }
 }
 

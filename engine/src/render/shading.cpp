@@ -9,6 +9,7 @@ namespace facelab {
 namespace {
 
 constexpr const char* kKernel = "shade";
+constexpr long kGroupMultiple = 256;
 // The kernel and shared/shading.h read the light as 27 contiguous floats.
 static_assert(sizeof(ShLight) == 3 * FL_SH_COUNT * sizeof(float), "ShLight must be 27 packed floats");
 
@@ -85,9 +86,12 @@ void Shader::shade(const PixelRegion& region, const cl::Buffer& pixel_triangles,
   kernel_.setArg(arg++, light_);
   kernel_.setArg(arg++, rgb_);
   kernel_.setArg(arg++, mask_);
+  // Padded so that the runtime can pick a power-of-two work-group whatever the region's size (a prime
+  // pixel count would otherwise force groups of one); the kernel skips the padding.
+  const long global = (pixels + kGroupMultiple - 1) / kGroupMultiple * kGroupMultiple;
   cl::Event event;
   compute::check(
-      queue.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(pixels), cl::NullRange, nullptr, &event),
+      queue.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global), cl::NullRange, nullptr, &event),
       "enqueueing the shading", kKernel);
   compute::check(event.wait(), "running the shading", kKernel);
   last_kernel_ms_ = compute::elapsed_ms(event);

@@ -15,6 +15,8 @@ struct GlobalOptions {
 int run_info(const std::vector<std::string>& args, const GlobalOptions& global);
 int run_devices(const std::vector<std::string>& args, const GlobalOptions& global);
 int run_rig(const std::vector<std::string>& args, const GlobalOptions& global);
+int run_landmarks(const std::vector<std::string>& args, const GlobalOptions& global);
+int run_plugins(const std::vector<std::string>& args, const GlobalOptions& global);
 
 // Exit codes, documented in --help: farm wrappers branch on them.
 constexpr int kExitOk = 0;

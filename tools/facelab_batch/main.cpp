@@ -20,6 +20,9 @@ commands:
   rig info RIG       summarise a rig (facelab.rig/1)
   rig compile RIG    parse a rig's meshes into the compiled cache
   rig eval ...       evaluate a rig on the device against its C++ twin (see 'rig --help')
+  landmarks SHOT|PLATE --plugin NAME --out DIR
+                     detect faces and landmarks per frame: landmarks.json and overlay PNGs
+  plugins            list the plugins found on the search path and any refused, with the reason
 
 global options:
   --device D         OpenCL device: index (see 'devices'), UUID or name substring
@@ -35,6 +38,8 @@ environment:
   FACELAB_CACHE      compiled rigs and OpenCL programs (default ~/.cache/facelab)
   POCL_CACHE_DIR     PoCL's kernel cache; PoCL finds no device when it cannot create it
   FACELAB_DUMP_KERNELS=1               print every OpenCL source before it is built
+  FACELAB_PLUGIN_PATH                  ':'-separated plugin folders, before <exe>/../lib/facelab/plugins
+  FACELAB_DATA_PATH                    ':'-separated data folders (models), before <exe>/../share/facelab
 
 exit codes: 0 success, 1 the job failed (the last log line says why), 2 the command line is wrong.
 )";
@@ -75,6 +80,8 @@ int main(int argc, char** argv) {
     if (command == "info") return cli::run_info(sub, global);
     if (command == "devices") return cli::run_devices(sub, global);
     if (command == "rig") return cli::run_rig(sub, global);
+    if (command == "landmarks") return cli::run_landmarks(sub, global);
+    if (command == "plugins") return cli::run_plugins(sub, global);
     throw Error(ErrorKind::kUsage, "unknown command '" + command + "' (see facelab_batch --help)");
   } catch (const Error& e) {
     log::error(e.what());

@@ -1,0 +1,5 @@
+facelab_add_test(test_plugin_dlib68 SOURCES test_dlib68.cpp LIBS facelab_faces facelab_io LABELS integration)
+target_compile_definitions(test_plugin_dlib68 PRIVATE
+  FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins"
+  FACELAB_TEST_REFERENCES="${CMAKE_CURRENT_SOURCE_DIR}/../data/ibug68_references.json")
+add_dependencies(test_plugin_dlib68 dlib68)

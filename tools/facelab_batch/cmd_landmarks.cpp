@@ -1,0 +1,226 @@
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "arguments.h"
+#include "commands.h"
+#include "facelab/error.h"
+#include "facelab/file.h"
+#include "facelab/landmarks_file.h"
+#include "facelab/log.h"
+#include "facelab/plates.h"
+#include "facelab/plugin_host.h"
+#include "facelab/shot.h"
+
+namespace facelab::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr const char* kHelp = R"(usage: facelab_batch landmarks SHOT|PLATE --plugin NAME --out DIR [options]
+
+Runs a landmark plugin on every frame: detects the faces, predicts each face's landmarks (from the previous
+frame's points where the face was there before: tracking mode), and writes DIR/landmarks.json
+(facelab.landmarks/1, which the 'file' plugin reads back) and DIR/overlays/frame.NNNN.png with the boxes,
+points and face numbers. PLATE is an image, an image sequence (plate.%04d.png) or a movie.
+Faces are numbered per frame from left to right; linking them into actor tracks over the shot is a later
+step, so 'track' is that number and 'actor' is null.
+
+  --plugin NAME     the landmark plugin (see 'facelab_batch plugins')
+  --out DIR         where landmarks.json and overlays/ go
+  --frames A-B      inclusive plate frame range (default: the shot's frames, or the whole plate)
+  --config JSON     the plugin's config object (default: the shot actor's 'landmarks' object when its
+                    plugin is NAME, else {}); a relative "path" in it is relative to the shot's folder, or
+                    to the current folder for a plate or a --config given here
+  --progress N      log progress every N frames (default 10)
+  --no-overlays     write landmarks.json only
+)";
+
+// How far a face may move between frames and still count as "still there" for tracking mode.
+constexpr double kTrackingMinIou = 0.3;
+
+std::array<int, 2> parse_frames(const std::string& text) {
+  int a = 0, b = 0;
+  char dash = 0, extra = 0;
+  const int n = std::sscanf(text.c_str(), "%d%c%d%c", &a, &dash, &b, &extra);
+  if (n == 1) return {a, a};
+  if (n != 3 || dash != '-' || a > b)
+    throw Error(ErrorKind::kUsage, "--frames " + text + ": expected A-B with A <= B (or one frame number)");
+  return {a, b};
+}
+
+double iou(const std::array<double, 4>& a, const std::array<double, 4>& b) {
+  const double w = std::min(a[2], b[2]) - std::max(a[0], b[0]);
+  const double h = std::min(a[3], b[3]) - std::max(a[1], b[1]);
+  if (w <= 0 || h <= 0) return 0;
+  const double inter = w * h;
+  return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter);
+}
+
+// The faces of one frame, numbered left to right; tracking mode where a face of `previous` overlaps.
+std::vector<FaceLandmarks> faces_of_frame(LandmarkDetector& detector, const RgbImageView& image,
+                                          const std::vector<FaceLandmarks>& previous) {
+  std::vector<FaceBox> boxes = detector.detect(image);
+  std::sort(boxes.begin(), boxes.end(), [](const FaceBox& a, const FaceBox& b) { return a.x0 + a.x1 < b.x0 + b.x1; });
+  const int dims = detector.info().dimensions;
+  std::vector<bool> used(previous.size(), false);
+  std::vector<FaceLandmarks> faces;
+  for (const FaceBox& box : boxes) {
+    const std::array<double, 4> b{box.x0, box.y0, box.x1, box.y1};
+    int match = -1;
+    double best = kTrackingMinIou;
+    for (std::size_t i = 0; i < previous.size(); ++i) {
+      const double o = iou(b, previous[i].box);
+      if (!used[i] && o >= best) best = o, match = static_cast<int>(i);
+    }
+    std::vector<float> before;
+    if (match >= 0) {
+      used[match] = true;
+      before.assign(previous[match].points.begin(), previous[match].points.end());
+    }
+    // A previous face with missing points cannot seed tracking: NaN would reach the plugin.
+    const bool tracking = match >= 0 && std::all_of(before.begin(), before.end(), [](float v) { return std::isfinite(v); });
+    const LandmarkPrediction p = detector.predict(image, box, tracking ? &before : nullptr);
+    FaceLandmarks face;
+    face.track = static_cast<int>(faces.size());
+    face.box = b;
+    face.presence = p.presence ? *p.presence : box.score;
+    face.points.assign(p.points.begin(), p.points.end());
+    face.confidence.assign(p.confidence.begin(), p.confidence.end());
+    for (std::size_t i = 0; i < p.confidence.size(); ++i)
+      if (p.confidence[i] == 0.0f)
+        std::fill_n(face.points.begin() + static_cast<std::ptrdiff_t>(i) * dims, dims, std::nan(""));
+    faces.push_back(std::move(face));
+  }
+  return faces;
+}
+
+// A person checks these: small plates are enlarged (nearest neighbour) so that 68 points stay apart.
+void write_overlay(const fs::path& path, const std::vector<std::uint8_t>& rgb, int width, int height,
+                   const std::vector<FaceLandmarks>& faces, int dims) {
+  const int scale = std::max(1, 720 / std::max(width, height));
+  cv::Mat image(height, width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data()));
+  cv::Mat bgr;
+  cv::cvtColor(image, bgr, cv::COLOR_RGB2BGR);
+  if (scale > 1) cv::resize(bgr, bgr, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  const int long_side = std::max(bgr.cols, bgr.rows);
+  const int thickness = std::max(1, long_side / 500);
+  // Continuous coordinates (DESIGN.md §4) to OpenCV's pixel-centre indices, at 16× sub-pixel precision.
+  constexpr int kShift = 4;
+  auto at = [&](double u, double v) {
+    return cv::Point(static_cast<int>(std::lround((u * scale - 0.5) * (1 << kShift))),
+                     static_cast<int>(std::lround((v * scale - 0.5) * (1 << kShift))));
+  };
+  for (const auto& face : faces) {
+    const cv::Scalar box_colour(0, 200, 255), point_colour(80, 255, 80);
+    cv::rectangle(bgr, at(face.box[0], face.box[1]), at(face.box[2], face.box[3]), box_colour, thickness,
+                  cv::LINE_AA, kShift);
+    for (std::size_t i = 0; i + 1 < face.points.size(); i += dims) {
+      if (!std::isfinite(face.points[i])) continue;
+      cv::circle(bgr, at(face.points[i], face.points[i + 1]), (thickness + 1) << kShift, point_colour, -1,
+                 cv::LINE_AA, kShift);
+    }
+    const cv::Point corner(static_cast<int>(face.box[0] * scale),
+                           std::max(12 * thickness, static_cast<int>(face.box[1] * scale) - 4 * thickness));
+    cv::putText(bgr, std::to_string(face.track), corner, cv::FONT_HERSHEY_SIMPLEX, 0.5 * thickness, box_colour,
+                thickness, cv::LINE_AA);
+  }
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", bgr, png)) throw Error(ErrorKind::kIo, "cannot encode the overlay").file(path.string());
+  write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+}
+
+}  // namespace
+
+int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
+  const Arguments a(args, {"plugin", "out", "frames", "config", "progress"}, {"no-overlays", "help"});
+  if (a.flag("help")) {
+    std::cout << kHelp;
+    return kExitOk;
+  }
+  const fs::path input = a.one_positional("SHOT or PLATE");
+  const auto plugin = a.value("plugin");
+  const auto out = a.value("out");
+  if (!plugin) throw Error(ErrorKind::kUsage, "landmarks needs --plugin NAME (see 'facelab_batch plugins')");
+  if (!out) throw Error(ErrorKind::kUsage, "landmarks needs --out DIR");
+  const int progress = a.int_or("progress", 10);
+
+  PlateSource source;
+  std::optional<std::array<int, 2>> frames;
+  json::Value config = json::Value::object();
+  fs::path config_dir = fs::current_path();
+  if (input.extension() == ".json") {
+    const Shot shot = read_shot(input);
+    source = shot.plates;
+    frames = shot.frames;
+    config_dir = shot.file.parent_path();
+    for (const auto& actor : shot.actors)
+      if (actor.landmark_plugin == *plugin) {
+        config = actor.landmarks_config;
+        break;
+      }
+  } else {
+    source.path = input;
+  }
+  if (const auto text = a.value("config")) {
+    config = json::parse_text(*text, "--config");
+    config_dir = fs::current_path();
+  }
+  Plates plates(source);
+  if (const auto text = a.value("frames")) frames = parse_frames(*text);
+  if (!frames) frames = std::array<int, 2>{plates.first_frame(), plates.last_frame()};
+  if ((*frames)[0] < plates.first_frame() || (*frames)[1] > plates.last_frame())
+    throw Error(ErrorKind::kUsage, "frames " + std::to_string((*frames)[0]) + "-" + std::to_string((*frames)[1]) +
+                                       " are outside the plate's " + std::to_string(plates.first_frame()) + "-" +
+                                       std::to_string(plates.last_frame()))
+        .file(source.path.string());
+
+  const PluginHost host;
+  LandmarkDetector detector(host, *plugin, config, config_dir);
+  LandmarkFile result;
+  result.producer = {detector.info().name, detector.info().version, detector.model_id()};
+  result.image_size = {plates.width(), plates.height()};
+  result.layout = detector.info().layout;
+  result.point_count = detector.info().point_count;
+  result.dimensions = detector.info().dimensions;
+
+  const int count = (*frames)[1] - (*frames)[0] + 1;
+  int with_face = 0;
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<FaceLandmarks> previous;
+  for (int frame = (*frames)[0]; frame <= (*frames)[1]; ++frame) {
+    const std::vector<std::uint8_t> rgb = plates.frame_srgb8(frame);
+    const RgbImageView image{plates.width(), plates.height(), static_cast<std::size_t>(plates.width()) * 3, rgb.data()};
+    detector.set_frame(frame);
+    std::vector<FaceLandmarks> faces = faces_of_frame(detector, image, previous);
+    if (faces.empty()) log::warning("frame ", frame, ": no face");
+    with_face += faces.empty() ? 0 : 1;
+    if (!a.flag("no-overlays")) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "frame.%04d.png", frame);
+      write_overlay(fs::path(*out) / "overlays" / name, rgb, plates.width(), plates.height(), faces,
+                    result.dimensions);
+    }
+    result.frames.push_back({frame, faces});
+    previous = std::move(faces);
+    const int done = frame - (*frames)[0] + 1;
+    if (progress > 0 && (done % progress == 0 || done == count)) {
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      log::info("landmarks: ", done, "/", count, " frames, faces in ", with_face, ", ", static_cast<int>(ms / done),
+                " ms/frame");
+    }
+  }
+  const fs::path file = fs::path(*out) / "landmarks.json";
+  write_landmarks_file(file, result);
+  std::cout << "faces found in " << with_face << " of " << count << " frames (" << detector.info().name << ", "
+            << result.layout << ")\n"
+            << "wrote " << file.string() << "\n";
+  return kExitOk;
+}
+
+}  // namespace facelab::cli

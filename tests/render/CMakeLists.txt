@@ -10,3 +10,7 @@ facelab_add_test(test_render_vertex_visibility_ict SOURCES test_vertex_visibilit
 facelab_add_test(test_render_raster SOURCES test_raster.cpp LIBS facelab_render LABELS unit)
 facelab_add_test(test_render_raster_ict SOURCES test_raster_ict.cpp LIBS facelab_render facelab_rig LABELS rig)
 facelab_add_test(test_render_normals SOURCES test_normals.cpp LIBS facelab_render LABELS unit)
+facelab_add_test(test_render_performance SOURCES test_performance.cpp LIBS facelab_render LABELS unit)
+facelab_add_test(test_render_synth_ict SOURCES test_synth_ict.cpp LIBS facelab_render LABELS rig)
+facelab_add_test(test_render_review_render_ict SOURCES test_review_render_ict.cpp
+                 LIBS facelab_render OpenImageIO::OpenImageIO LABELS rig)

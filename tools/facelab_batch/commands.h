@@ -17,6 +17,8 @@ int run_devices(const std::vector<std::string>& args, const GlobalOptions& globa
 int run_rig(const std::vector<std::string>& args, const GlobalOptions& global);
 int run_landmarks(const std::vector<std::string>& args, const GlobalOptions& global);
 int run_plugins(const std::vector<std::string>& args, const GlobalOptions& global);
+int run_synth(const std::vector<std::string>& args, const GlobalOptions& global);
+int run_render(const std::vector<std::string>& args, const GlobalOptions& global);
 
 // Exit codes, documented in --help: farm wrappers branch on them.
 constexpr int kExitOk = 0;

@@ -23,6 +23,10 @@ commands:
   landmarks SHOT|PLATE --plugin NAME --out DIR
                      detect faces and landmarks per frame: landmarks.json and overlay PNGs
   plugins            list the plugins found on the search path and any refused, with the reason
+  synth --rig RIG --out DIR
+                     render a synthetic shot with ground truth: shot.json, EXR plates, gt.json
+  render SHOT --solution FILE --out DIR
+                     review renders: shaded and wireframe overlays (PNG/JPEG), multi-layer EXR
 
 global options:
   --device D         OpenCL device: index (see 'devices'), UUID or name substring
@@ -82,6 +86,8 @@ int main(int argc, char** argv) {
     if (command == "rig") return cli::run_rig(sub, global);
     if (command == "landmarks") return cli::run_landmarks(sub, global);
     if (command == "plugins") return cli::run_plugins(sub, global);
+    if (command == "synth") return cli::run_synth(sub, global);
+    if (command == "render") return cli::run_render(sub, global);
     throw Error(ErrorKind::kUsage, "unknown command '" + command + "' (see facelab_batch --help)");
   } catch (const Error& e) {
     log::error(e.what());

@@ -1,0 +1,78 @@
+// Synthetic shots with ground truth (DESIGN.md §10): a generated performance of a rig with a random actor
+// (identity, skin-like albedo, SH light), rendered with FaceLab's own image model and written as shot.json,
+// a float32 EXR plate sequence and gt.json (facelab.solution/1), so tests and benchmarks have exact answers.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "facelab/camera.h"
+#include "facelab/compute.h"
+#include "facelab/plates.h"
+#include "facelab/rig.h"
+#include "facelab/shading.h"
+
+namespace facelab {
+
+struct SynthOptions {
+  std::filesystem::path rig;     // rig.json
+  std::filesystem::path out;     // the shot's folder (created)
+  std::string name = "synthetic";
+  std::string actor = "actor1";
+  int frames = 48;
+  double fps = 24.0;
+  std::uint64_t seed = 1;
+  double yaw_range_deg = 20.0;
+  int width = 640, height = 480;
+  double fov_y_deg = 30.0;
+  double face_height = 0.35;     // the neutral's brows-to-chin height (iBUG-68 landmarks) / plate height
+  double noise_sigma = 0.005;    // Gaussian sensor noise, linear units, per pixel and channel
+  int identity_modes = -1;       // identity modes drawn N(0, stddev): -1 all the rig's, 0 none (the neutral)
+  bool keep_clean = false;       // also write the plates before noise as clean/plate.%04d.exr
+};
+
+// What synthesise_shot wrote.
+struct SynthResult {
+  std::filesystem::path shot, ground_truth, albedo;
+  std::filesystem::path plates, clean_plates;  // sequence patterns; clean_plates empty without keep_clean
+  int frames = 0;
+  double render_ms = 0;  // mean per frame: rig evaluation, normals, rasterisation, shading, read back
+};
+
+// Renders and writes the shot: DIR/plates/plate.%04d.exr (frames from 1, float32 linear RGB), DIR/shot.json
+// (plates linear; the camera from fov_y_deg; one actor, identity "unknown", hint box around the projected
+// iBUG-68 landmarks of frame 1), DIR/gt.json (per frame pose, weights, status ok; the actor's identity,
+// shared light and albedo DIR/<actor>.albedo.exr). Logs one line per frame. Errors: a bad option is
+// Error(kUsage); the rig's and files' errors propagate.
+SynthResult synthesise_shot(compute::Context& context, const SynthOptions& options);
+
+// The pieces, for tests and other generators. Each is deterministic in its seed.
+
+// Skin-like linear RGB albedo, 3 floats per rig vertex: a random skin tone with low-frequency variation,
+// darker lips and brows (found from the iBUG-68 lip outline and brow landmarks on the neutral), a few small
+// dark makeup dots on the face (photometric texture for the solver), and plausible colours for the mouth
+// interior, teeth, eye sockets and eyeballs (sclera, iris, pupil) where the rig names those regions.
+std::vector<float> skin_albedo(const Rig& rig, std::uint64_t seed);
+
+// The SH light of a distant light in camera-space direction `towards` (from the surface to the light): a
+// surface facing it shades as albedo·strength·tint, up to the band-2 truncation of the cosine lobe.
+ShLight directional_light(const std::array<float, 3>& towards, float strength, const std::array<float, 3>& tint);
+
+// A key light from above one side of the camera, a dimmer cooler fill from the other side and an ambient
+// term, as the SH light of shading.h (irradiance/π folded in).
+ShLight key_fill_light(std::uint64_t seed);
+
+// The smooth vertical gradient synthetic plates are composited over (the same for every frame and seed).
+Image synthetic_background(int width, int height);
+
+// Adds N(0, sigma²) to every value, from a generator seeded by (seed, frame).
+void add_sensor_noise(Image& image, double sigma, std::uint64_t seed, int frame);
+
+// The camera-space translation that frames the neutral rig with its iBUG-68 landmarks centred on the plate,
+// spanning face_height of its height, looking into the camera. Error(kValidation) without ibug68.
+Vec3 framing_translation(const Rig& rig, const Intrinsics& camera, double face_height);
+
+}  // namespace facelab

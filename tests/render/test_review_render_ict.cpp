@@ -1,0 +1,152 @@
+// Review renders on the ICT rig: the files per frame, the multi-layer EXR's channels and windows as
+// DESIGN.md §8 specifies, and a ground-truth render over the clean synthetic plates leaving no residual.
+#include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include "facelab/compute.h"
+#include "facelab/review_render.h"
+#include "facelab/shot.h"
+#include "facelab/solution.h"
+#include "facelab/synth.h"
+#include "support/test_support.h"
+
+namespace facelab {
+namespace {
+namespace fs = std::filesystem;
+
+// A 3-frame synthetic shot, its ground truth rendered for review over the plates before noise.
+class ReviewOfGroundTruth : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const fs::path dir = test::scratch_dir();
+    compute::Context context;
+    SynthOptions synth;
+    synth.rig = test::ict_rig_path();
+    synth.out = dir / "synthetic";
+    synth.frames = 3;
+    synth.width = 160;
+    synth.height = 120;
+    synth.keep_clean = true;
+    const SynthResult shot_files = synthesise_shot(context, synth);
+
+    Shot shot = read_shot(shot_files.shot);
+    shot.plates.path = shot_files.clean_plates;
+    out_ = dir / "review";
+    ReviewOptions options;
+    options.out = out_;
+    options.frames = std::array<int, 2>{2, 3};
+    summary_ = render_review(context, shot, read_solution(shot_files.ground_truth), shot_files.ground_truth, options);
+  }
+
+  fs::path out_;
+  ReviewSummary summary_;
+};
+
+std::unique_ptr<OIIO::ImageInput> open_exr(const fs::path& path) {
+  auto in = OIIO::ImageInput::open(path.string());
+  if (!in) ADD_FAILURE() << "cannot open " << path << ": " << OIIO::geterror();
+  return in;
+}
+
+int channel(const OIIO::ImageSpec& spec, const std::string& name) {
+  const auto it = std::find(spec.channelnames.begin(), spec.channelnames.end(), name);
+  return it == spec.channelnames.end() ? -1 : static_cast<int>(it - spec.channelnames.begin());
+}
+
+TEST_F(ReviewOfGroundTruth, WritesShadedWireAndLayersForEachFrameOfTheRange) {
+  EXPECT_EQ(summary_.rendered, 2);
+  EXPECT_EQ(summary_.skipped, 0);
+  for (const char* name : {"actor1.shaded.0002.png", "actor1.wire.0002.png", "actor1.0002.exr",
+                           "actor1.shaded.0003.png", "actor1.wire.0003.png", "actor1.0003.exr"})
+    EXPECT_TRUE(fs::is_regular_file(out_ / name)) << name;
+  EXPECT_FALSE(fs::exists(out_ / "actor1.0001.exr")) << "frame 1 is outside --frames 2-3";
+}
+
+TEST_F(ReviewOfGroundTruth, OverlaysAreEightBitPlateSizedImages) {
+  auto in = OIIO::ImageInput::open((out_ / "actor1.wire.0002.png").string());
+  ASSERT_TRUE(in);
+  EXPECT_EQ(in->spec().width, 160);
+  EXPECT_EQ(in->spec().height, 120);
+  EXPECT_EQ(in->spec().nchannels, 3);
+  EXPECT_EQ(in->spec().format, OIIO::TypeDesc::UINT8);
+}
+
+TEST_F(ReviewOfGroundTruth, ExrHasTheReviewChannelsWithUintTriangleIds) {
+  auto in = open_exr(out_ / "actor1.0002.exr");
+  ASSERT_TRUE(in);
+  const OIIO::ImageSpec& spec = in->spec();
+  for (const char* name : {"R", "G", "B", "A", "depth.Z", "triangle.id", "mask.Y", "residual.R", "residual.G", "residual.B"})
+    EXPECT_GE(channel(spec, name), 0) << name;
+  EXPECT_EQ(spec.nchannels, 10);
+  EXPECT_EQ(spec.channelformat(channel(spec, "triangle.id")), OIIO::TypeDesc::UINT);
+  EXPECT_EQ(spec.channelformat(channel(spec, "R")), OIIO::TypeDesc::FLOAT);
+}
+
+TEST_F(ReviewOfGroundTruth, ExrDisplayWindowIsThePlateAndDataWindowTheRenderedRegion) {
+  auto in = open_exr(out_ / "actor1.0002.exr");
+  ASSERT_TRUE(in);
+  const OIIO::ImageSpec& spec = in->spec();
+  EXPECT_EQ(spec.full_x, 0);
+  EXPECT_EQ(spec.full_y, 0);
+  EXPECT_EQ(spec.full_width, 160);
+  EXPECT_EQ(spec.full_height, 120);
+  EXPECT_GE(spec.x, 0);
+  EXPECT_GE(spec.y, 0);
+  EXPECT_LE(spec.x + spec.width, 160);
+  EXPECT_LE(spec.y + spec.height, 120);
+  EXPECT_LT(long(spec.width) * spec.height, 160L * 120) << "the data window should be the head's region only";
+}
+
+TEST_F(ReviewOfGroundTruth, TriangleIdsDepthAndMaskAgreePixelByPixel) {
+  auto in = open_exr(out_ / "actor1.0003.exr");
+  ASSERT_TRUE(in);
+  const OIIO::ImageSpec spec = in->spec();
+  const long n = long(spec.width) * spec.height;
+  std::vector<std::uint32_t> ids(n);
+  std::vector<float> mask(n), depth(n), alpha(n);
+  const int id = channel(spec, "triangle.id");
+  ASSERT_TRUE(in->read_image(0, 0, id, id + 1, OIIO::TypeDesc::UINT, ids.data()));
+  const int m = channel(spec, "mask.Y"), z = channel(spec, "depth.Z"), a = channel(spec, "A");
+  ASSERT_TRUE(in->read_image(0, 0, m, m + 1, OIIO::TypeDesc::FLOAT, mask.data()));
+  ASSERT_TRUE(in->read_image(0, 0, z, z + 1, OIIO::TypeDesc::FLOAT, depth.data()));
+  ASSERT_TRUE(in->read_image(0, 0, a, a + 1, OIIO::TypeDesc::FLOAT, alpha.data()));
+  long covered = 0;
+  for (long i = 0; i < n; ++i) {
+    ASSERT_EQ(ids[i] > 0, mask[i] == 1.0f) << "pixel " << i;
+    ASSERT_EQ(alpha[i], mask[i]) << "pixel " << i;
+    ASSERT_EQ(depth[i] > 0, ids[i] > 0) << "pixel " << i;
+    ASSERT_LE(ids[i], 52220u) << "pixel " << i;
+    covered += ids[i] > 0;
+  }
+  EXPECT_GT(covered, n / 4);
+}
+
+TEST_F(ReviewOfGroundTruth, ResidualOverTheCleanPlatesIsZeroInsideTheMask) {
+  auto in = open_exr(out_ / "actor1.0002.exr");
+  ASSERT_TRUE(in);
+  const OIIO::ImageSpec spec = in->spec();
+  const long n = long(spec.width) * spec.height;
+  std::vector<float> pixels(std::size_t(n) * spec.nchannels);
+  ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()));
+  const int m = channel(spec, "mask.Y"), r = channel(spec, "residual.R");
+  double worst = 0, colour = 0;
+  for (long i = 0; i < n; ++i) {
+    const float* p = &pixels[std::size_t(i) * spec.nchannels];
+    if (p[m] == 0.0f) continue;
+    for (int c = 0; c < 3; ++c) {
+      worst = std::max(worst, double(std::abs(p[r + c])));
+      colour = std::max(colour, double(p[channel(spec, "R") + c]));
+    }
+  }
+  EXPECT_LE(worst, 1e-4);
+  EXPECT_GT(colour, 0.05) << "the render itself must not be black";
+}
+
+}  // namespace
+}  // namespace facelab

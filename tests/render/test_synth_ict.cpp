@@ -1,0 +1,140 @@
+// Synthetic shots on the ICT rig: what synth writes reads back, and re-rendering the ground truth with the
+// same pipeline reproduces the plates before noise (the round trip, ≤ 1e-4 in float32 EXR).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "facelab/compute.h"
+#include "facelab/plates.h"
+#include "facelab/rig.h"
+#include "facelab/rig_render.h"
+#include "facelab/shot.h"
+#include "facelab/solution.h"
+#include "facelab/synth.h"
+#include "support/test_support.h"
+
+namespace facelab {
+namespace {
+
+PlateSource sequence(const std::filesystem::path& pattern) {
+  PlateSource source;
+  source.path = pattern;
+  return source;
+}
+
+// One small synthetic shot, rendered by the first test of the process (ctest runs one test per process;
+// by hand, the suite shares it).
+class SyntheticShot : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (result_) return;
+    context_ = std::make_unique<compute::Context>();
+    SynthOptions options;
+    options.rig = test::ict_rig_path();
+    options.out = test::scratch_dir() / "synthetic";
+    options.frames = 3;
+    options.width = 160;
+    options.height = 120;
+    options.seed = 11;
+    options.keep_clean = true;
+    result_ = std::make_unique<SynthResult>(synthesise_shot(*context_, options));
+  }
+  static void TearDownTestSuite() {
+    result_.reset();
+    context_.reset();
+  }
+
+  static std::unique_ptr<compute::Context> context_;
+  static std::unique_ptr<SynthResult> result_;
+};
+
+std::unique_ptr<compute::Context> SyntheticShot::context_;
+std::unique_ptr<SynthResult> SyntheticShot::result_;
+
+TEST_F(SyntheticShot, ShotDescribesTheLinearPlatesCameraAndActor) {
+  const Shot shot = read_shot(result_->shot);
+  EXPECT_EQ(shot.frames, (std::array<int, 2>{1, 3}));
+  ASSERT_TRUE(shot.plates.colour_space.has_value());
+  EXPECT_EQ(*shot.plates.colour_space, ColourSpace::kLinear);
+  EXPECT_EQ(shot.camera.width, 160);
+  EXPECT_EQ(shot.camera.height, 120);
+  ASSERT_EQ(shot.actors.size(), 1u);
+  EXPECT_EQ(shot.actors[0].identity, "unknown");
+  EXPECT_EQ(std::filesystem::canonical(shot.actors[0].rig), std::filesystem::canonical(test::ict_rig_path()));
+  ASSERT_TRUE(shot.actors[0].hint.has_value());
+  const auto& box = shot.actors[0].hint->box;
+  EXPECT_EQ(shot.actors[0].hint->frame, 1);
+  EXPECT_LT(box[0], box[2]);
+  EXPECT_LT(box[1], box[3]);
+  EXPECT_GT((box[3] - box[1]) / 120.0, 0.3) << "the face should fill a good part of the plate";
+}
+
+TEST_F(SyntheticShot, GroundTruthHasAnOkPoseAndWeightsForEveryFrame) {
+  const Solution gt = read_solution(result_->ground_truth);
+  const Rig rig = load_rig(test::ict_rig_path());
+  ASSERT_EQ(gt.actors.size(), 1u);
+  const SolvedActor& actor = gt.actors[0];
+  EXPECT_EQ(actor.expressions, rig.expression_names);
+  EXPECT_EQ(actor.identity.size(), static_cast<std::size_t>(rig.identity_count()));
+  EXPECT_EQ(actor.rig_hash, rig.content_hash);
+  ASSERT_TRUE(actor.light.has_value());
+  ASSERT_EQ(actor.frames.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(actor.frames[i].frame, i + 1);
+    EXPECT_EQ(actor.frames[i].status, FrameStatus::kOk);
+    EXPECT_TRUE(actor.frames[i].pose.has_value());
+    EXPECT_EQ(actor.frames[i].weights.size(), actor.expressions.size());
+  }
+}
+
+TEST_F(SyntheticShot, ReRenderingTheGroundTruthGivesTheCleanPlates) {
+  const Shot shot = read_shot(result_->shot);
+  const Solution gt = read_solution(result_->ground_truth);
+  const SolvedActor& actor = gt.actors[0];
+  const Rig rig = load_rig(shot.actors[0].rig);
+  const std::vector<float> albedo = read_vertex_albedo(result_->ground_truth.parent_path() / actor.albedo, rig.vertex_count);
+  ShLight light{};
+  for (int k = 0; k < 9; ++k)
+    for (int c = 0; c < 3; ++c) light[k][c] = static_cast<float>((*actor.light)[k][c]);
+  RigRenderer renderer(*context_, rig, static_cast<int>(actor.identity.size()), albedo);
+
+  Plates clean(sequence(result_->clean_plates));
+  ASSERT_EQ(clean.frame_count(), 3);
+  for (const SolvedFrame& frame : actor.frames) {
+    RigCoefficients coefficients;
+    coefficients.expressions.assign(frame.weights.begin(), frame.weights.end());
+    coefficients.identity.assign(actor.identity.begin(), actor.identity.end());
+    renderer.render(coefficients, *frame.pose, shot.camera, light);
+    Image plate = synthetic_background(shot.camera.width, shot.camera.height);
+    composite(renderer.shaded(), plate);
+
+    const Image& expected = clean.frame(frame.frame);
+    ASSERT_EQ(expected.rgb.size(), plate.rgb.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < plate.rgb.size(); ++i) worst = std::max(worst, double(std::abs(plate.rgb[i] - expected.rgb[i])));
+    EXPECT_LE(worst, 1e-4) << "frame " << frame.frame;
+    long covered = 0;
+    for (float m : renderer.shaded().mask) covered += m > 0;
+    EXPECT_GT(covered, 160 * 120 / 10) << "frame " << frame.frame << ": the head should cover the plate";
+  }
+}
+
+TEST_F(SyntheticShot, PlatesCarryTheSensorNoise) {
+  Plates noisy(sequence(result_->plates));
+  Plates clean(sequence(result_->clean_plates));
+  const Image& a = noisy.frame(2);
+  const Image& b = clean.frame(2);
+  double sum = 0, sum2 = 0;
+  for (std::size_t i = 0; i < a.rgb.size(); ++i) {
+    const double d = a.rgb[i] - b.rgb[i];
+    sum += d;
+    sum2 += d * d;
+  }
+  const double n = static_cast<double>(a.rgb.size());
+  EXPECT_NEAR(sum / n, 0.0, 5e-4);
+  EXPECT_NEAR(std::sqrt(sum2 / n - (sum / n) * (sum / n)), SynthOptions{}.noise_sigma, 2e-4);
+}
+
+}  // namespace
+}  // namespace facelab

@@ -1,0 +1,104 @@
+// facelab_batch synth: a synthetic shot with ground truth (DESIGN.md §10).
+#include <array>
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "arguments.h"
+#include "commands.h"
+#include "facelab/compute.h"
+#include "facelab/error.h"
+#include "facelab/synth.h"
+
+namespace facelab::cli {
+namespace {
+
+constexpr const char* kHelp = R"(usage: facelab_batch synth --rig RIG --out DIR [options]
+
+Renders a synthetic performance of RIG with FaceLab's own renderer and writes a shot whose answer is known:
+  DIR/shot.json               facelab.shot/1: the plates (linear), the camera, one actor (identity unknown,
+                              hint box from frame 1)
+  DIR/plates/plate.####.exr   float32 linear RGB plates with sensor noise, frames numbered from 1
+  DIR/gt.json                 facelab.solution/1 ground truth: per frame pose and weights; the actor's
+                              identity, light and albedo
+  DIR/actor1.albedo.exr       the per-vertex albedo (docs/formats.md)
+  DIR/clean/plate.####.exr    the plates before noise (with --keep-clean)
+
+The performance: sparse smooth expression curves, blinks every 2-5 s, speech-like jaw motion, smooth head
+motion; the actor: a random identity, skin-like albedo with darker lips and brows and a few makeup dots, a
+key/fill/ambient SH light. Everything follows from --seed.
+
+options:
+  --rig RIG              rig.json (facelab.rig/1)
+  --out DIR              output folder (created; earlier plates there are replaced)
+  --frames N             frames to render (default 48, at 24 fps)
+  --seed S               random seed (default 1)
+  --yaw-range DEG        head yaw within +-DEG (default 20; pitch within +-min(DEG, 8), roll +-min(DEG, 4))
+  --size WxH             plate size in pixels (default 640x480)
+  --fov DEG              vertical field of view (default 30)
+  --noise SIGMA          Gaussian sensor noise in linear units (default 0.005; 0 for none)
+  --identity-modes N     identity modes drawn from N(0, stddev) (default: all the rig's; 0: its neutral)
+  --keep-clean           also write the plates before noise
+)";
+
+std::array<int, 2> parse_size(const std::string& text) {
+  int width = 0, height = 0;
+  char x = 0, tail = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &width, &x, &height, &tail) != 3 || (x != 'x' && x != 'X'))
+    throw Error(ErrorKind::kUsage, "--size " + text + ": expected WxH, e.g. 640x480");
+  return {width, height};
+}
+
+double parse_number(const std::string& name, const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double value = std::stod(text, &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+  }
+  throw Error(ErrorKind::kUsage, "--" + name + " " + text + ": expected a number");
+}
+
+}  // namespace
+
+int run_synth(const std::vector<std::string>& args, const GlobalOptions& global) {
+  const Arguments a(args, {"rig", "out", "frames", "seed", "yaw-range", "size", "fov", "noise", "identity-modes"},
+                    {"keep-clean", "help"});
+  if (a.flag("help")) {
+    std::cout << kHelp;
+    return kExitOk;
+  }
+  if (!a.positional().empty()) throw Error(ErrorKind::kUsage, "synth takes no positional argument: " + a.positional()[0]);
+  const auto rig = a.value("rig");
+  const auto out = a.value("out");
+  if (!rig) throw Error(ErrorKind::kUsage, "synth needs --rig RIG (see 'synth --help')");
+  if (!out) throw Error(ErrorKind::kUsage, "synth needs --out DIR (see 'synth --help')");
+
+  SynthOptions options;
+  options.rig = *rig;
+  options.out = *out;
+  options.frames = a.int_or("frames", options.frames);
+  options.seed = static_cast<std::uint64_t>(a.int_or("seed", 1));
+  if (const auto v = a.value("yaw-range")) options.yaw_range_deg = parse_number("yaw-range", *v);
+  if (const auto v = a.value("size")) {
+    const std::array<int, 2> size = parse_size(*v);
+    options.width = size[0];
+    options.height = size[1];
+  }
+  if (const auto v = a.value("fov")) options.fov_y_deg = parse_number("fov", *v);
+  if (const auto v = a.value("noise")) options.noise_sigma = parse_number("noise", *v);
+  options.identity_modes = a.int_or("identity-modes", -1);
+  options.keep_clean = a.flag("keep-clean");
+
+  compute::Context context(global.device);
+  const SynthResult result = synthesise_shot(context, options);
+  std::cout << "wrote " << result.frames << " frames (" << options.width << "x" << options.height << ", "
+            << result.render_ms << " ms per frame to render on " << context.device().name << ")\n"
+            << "  shot          " << result.shot.string() << "\n"
+            << "  ground truth  " << result.ground_truth.string() << "\n"
+            << "  plates        " << result.plates.string() << "\n";
+  if (!result.clean_plates.empty()) std::cout << "  clean plates  " << result.clean_plates.string() << "\n";
+  return kExitOk;
+}
+
+}  // namespace facelab::cli

@@ -251,7 +251,7 @@ ReviewSummary render_review(compute::Context& context, const Shot& shot, const S
       cv::Mat shaded_image = to_srgb8(blended.rgb, plate.width, plate.height);
       draw_landmarks(shaded_image, evaluation, actor.landmarks, visible);
 
-      // Wireframe: the edges of every triangle that owns a pixel, drawn on a copy and mixed 60/40 with the
+      // Wireframe: the edges of every triangle that owns a pixel, drawn on a copy and mixed 40/60 with the
       // plate so that the plate stays readable under a dense mesh.
       cv::Mat wire_image = to_srgb8(plate.rgb, plate.width, plate.height);
       cv::Mat lines = wire_image.clone();
@@ -266,7 +266,7 @@ ReviewSummary render_review(compute::Context& context, const Shot& shot, const S
           cv::line(lines, to_cv(&evaluation.pixels[2 * v[k]]), to_cv(&evaluation.pixels[2 * v[(k + 1) % 3]]),
                    wire_colour, 1, cv::LINE_AA, kShift);
       }
-      cv::addWeighted(lines, 0.6, wire_image, 0.4, 0.0, wire_image);
+      cv::addWeighted(lines, 0.4, wire_image, 0.6, 0.0, wire_image);
       draw_landmarks(wire_image, evaluation, actor.landmarks, visible);
 
       const fs::path shaded_path = options.out / numbered(solved.name, "shaded", frame, extension);

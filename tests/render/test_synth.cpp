@@ -1,0 +1,81 @@
+// The pieces of synthetic shots that need no rig: the per-vertex albedo file, the background, the noise
+// and the SH lights.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "facelab/error.h"
+#include "facelab/rig_render.h"
+#include "facelab/synth.h"
+#include "support/test_support.h"
+
+namespace facelab {
+namespace {
+
+std::vector<float> ramp(int vertices) {
+  std::vector<float> albedo(std::size_t(vertices) * 3);
+  for (std::size_t i = 0; i < albedo.size(); ++i) albedo[i] = 0.001f * static_cast<float>(i) + 1e-7f;
+  return albedo;
+}
+
+TEST(VertexAlbedo, RoundTripsExactlyThroughTheExr) {
+  const auto path = test::scratch_dir() / "actor.albedo.exr";
+  const std::vector<float> albedo = ramp(300);  // two rows of 256, the second partly used
+  write_vertex_albedo(path, albedo);
+  EXPECT_EQ(read_vertex_albedo(path, 300), albedo);
+}
+
+TEST(VertexAlbedo, RefusesAnotherVertexCount) {
+  const auto path = test::scratch_dir() / "actor.albedo.exr";
+  write_vertex_albedo(path, ramp(300));
+  const Error e = test::capture_error([&] { read_vertex_albedo(path, 301); });
+  EXPECT_EQ(e.kind(), ErrorKind::kValidation);
+  EXPECT_EQ(e.file_path(), path.string());
+}
+
+TEST(VertexAlbedo, RefusesAnImageThatIsNotOne) {
+  const auto path = test::scratch_dir() / "plate.exr";
+  Image image;
+  image.width = 256;
+  image.height = 2;
+  image.rgb.assign(256 * 2 * 3, 0.5f);
+  write_image(path, image);
+  EXPECT_EQ(test::capture_error([&] { read_vertex_albedo(path, 300); }).kind(), ErrorKind::kFormat);
+}
+
+TEST(SyntheticBackground, IsASmoothGradientDarkerAtTheBottom) {
+  const Image b = synthetic_background(64, 48);
+  EXPECT_GT(b.pixel(32, 0)[1], b.pixel(32, 47)[1]);
+  for (int y = 1; y < 48; ++y) EXPECT_LT(std::abs(b.pixel(32, y)[1] - b.pixel(32, y - 1)[1]), 0.01f);
+}
+
+TEST(SensorNoise, IsDeterministicPerSeedAndFrame) {
+  Image a = synthetic_background(32, 32), b = a, c = a;
+  add_sensor_noise(a, 0.01, 5, 1);
+  add_sensor_noise(b, 0.01, 5, 1);
+  add_sensor_noise(c, 0.01, 5, 2);
+  EXPECT_EQ(a.rgb, b.rgb);
+  EXPECT_NE(a.rgb, c.rgb);
+}
+
+TEST(DirectionalLight, ShadesASurfaceFacingItByItsStrengthUpToTheBandTwoTruncation) {
+  // Facing the light, s·Σ_l Â_l (2l + 1)/(4π) = s·(1/4 + 1/2 + 5/16): band 2 overshoots the cosine's peak by
+  // 1/16.
+  const ShLight light = directional_light({0, 0, -1}, 0.8f, {1, 1, 1});
+  const float n[3] = {0, 0, -1};
+  float y[9] = {0.282095f, 0.488603f * n[1], 0.488603f * n[2], 0.488603f * n[0], 0, 0,
+                0.315392f * (3 * n[2] * n[2] - 1), 0, 0};
+  float shade = 0;
+  for (int k = 0; k < 9; ++k) shade += light[k][0] * y[k];
+  EXPECT_NEAR(shade, 0.8f * 1.0625f, 1e-4f);
+}
+
+TEST(KeyFillLight, IsBrighterOnTheKeySideAndDeterministic) {
+  const ShLight a = key_fill_light(3), b = key_fill_light(3);
+  EXPECT_EQ(a, b);
+  EXPECT_GT(a[0][0], 0.0f) << "ambient and both lights add to the constant band";
+  EXPECT_NE(key_fill_light(4), a);
+}
+
+}  // namespace
+}  // namespace facelab

@@ -1,20 +1,26 @@
-// bench_render: one frame of the solver's render on the ICT head (no identity modes): rig evaluation +
-// normals, then the face region (≈ 18.5k triangles) rasterised over its bounding box with the face 40% of
-// the frame height, at 640×480, 1280×720, 1920×1080 and 3840×2160, with the single-core twin as baseline.
+// bench_render: one frame of the solver's render on the ICT head (no identity modes): rig evaluation,
+// normals, the face region (≈ 18.5k triangles) rasterised over its bounding box with the face 40% of the
+// frame height, SH shading of that region, and the Embree refit + 68 landmark visibility queries, at
+// 640×480, 1280×720, 1920×1080 and 3840×2160. The rasteriser's depth tests (tile binning, atom_min, CAS
+// loop) are compared in the same rounds, with the single-core twin as baseline.
 //   bench_render [--rig rig.json] [--out DIR] [--device SPEC]
-// Targets at 1920×1080: raster <= 15 ms, whole render <= 30 ms.
+// Targets at 1920×1080: raster <= 15 ms, whole render (rig eval + normals + raster + shade) <= 30 ms.
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "facelab/compute.h"
 #include "facelab/normals.h"
 #include "facelab/rig.h"
 #include "facelab/rig_eval.h"
+#include "facelab/shading.h"
+#include "facelab/vertex_visibility.h"
 #include "facelab/visibility_buffer.h"
 #include "support/report.h"
 
@@ -22,7 +28,7 @@ namespace facelab::bench {
 namespace {
 
 constexpr int kWarmup = 3;
-constexpr int kRuns = 20;
+constexpr int kRuns = 25;
 constexpr double kRasterTargetMs = 15.0;
 constexpr double kWholeTargetMs = 30.0;
 
@@ -39,29 +45,54 @@ double load_average() {
   return load;
 }
 
-cl::Buffer device_copy(compute::Context& context, const std::vector<std::int32_t>& values) {
+// The machine's CPU time so far from /proc/stat: (all, steal). Steal is time the hypervisor gave to other
+// guests; with the load average it says how much of the machine this run had.
+std::pair<double, double> cpu_ticks() {
+  std::ifstream in("/proc/stat");
+  std::string cpu;
+  double value = 0, all = 0, steal = 0;
+  in >> cpu;
+  for (int field = 0; field < 8 && in >> value; ++field) {
+    all += value;
+    if (field == 7) steal = value;
+  }
+  return {all, steal};
+}
+
+template <typename T>
+cl::Buffer device_copy(compute::Context& context, const std::vector<T>& values) {
   cl_int status = CL_SUCCESS;
-  std::vector<std::int32_t> copy = values;
-  cl::Buffer buffer(context.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, copy.size() * sizeof(std::int32_t),
+  std::vector<T> copy = values;
+  cl::Buffer buffer(context.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, copy.size() * sizeof(T),
                     copy.data(), &status);
   compute::check(status, "uploading a benchmark buffer");
   return buffer;
 }
 
-// A measurement repeated in rounds (each round runs every case once), so that load from other processes on
-// this shared machine hits all cases alike.
-struct Case {
-  std::string name;
-  std::function<double()> run_ms;
-  std::vector<double> samples = {};
+// Named samples of one measurement, taken in rounds (each round runs every case once) so that load from
+// other processes on this shared machine hits all cases alike.
+class Samples {
+ public:
+  void add(const std::string& name, double ms) {
+    if (recording_) samples_[name].push_back(ms);
+  }
+  void record(bool on) { recording_ = on; }
+  double median(const std::string& name) const { return summarise(samples_.at(name)).median_ms; }
+  double min(const std::string& name) const { return summarise(samples_.at(name)).min_ms; }
+
+ private:
+  bool recording_ = false;
+  std::map<std::string, std::vector<double>> samples_;
 };
 
 struct Size {
   int width, height;
+  std::string name() const { return std::to_string(width) + "x" + std::to_string(height); }
 };
 
 int run(int argc, char** argv) {
   const double load_before = load_average();
+  const std::pair<double, double> ticks_before = cpu_ticks();
   RigLoadOptions options;
   options.identity_modes = 0;
   const Rig rig = load_rig(argument(argc, argv, "--rig", "assets/ict-facekit/rig.json"), options);
@@ -73,6 +104,7 @@ int run(int argc, char** argv) {
     face_triangles.push_back(t);
   std::vector<int> face_vertices;
   for (int v = face.first_vertex; v <= face.last_vertex; ++v) face_vertices.push_back(v);
+  const std::vector<int>& landmarks = rig.landmarks.at("ibug68");
 
   // Face 40% of the frame height: with fy = (H/2)/tan(fov/2) the distance does not depend on the size.
   float low = INFINITY, high = -INFINITY;
@@ -95,131 +127,183 @@ int run(int argc, char** argv) {
   const cl::Buffer triangles = device_copy(context, rig.triangles);
   const cl::Buffer ids = device_copy(context, face_triangles);
   const int id_count = static_cast<int>(face_triangles.size());
+  std::vector<float> skin(3 * static_cast<std::size_t>(rig.vertex_count));
+  for (std::size_t v = 0; v < skin.size() / 3; ++v) {
+    skin[3 * v + 0] = 0.72f;
+    skin[3 * v + 1] = 0.52f;
+    skin[3 * v + 2] = 0.42f;
+  }
+  const cl::Buffer albedo = device_copy(context, skin);
+  ShLight light = constant_light(0.8f, 0.8f, 0.8f);
+  light[2] = {0.3f, 0.3f, 0.3f};  // a band-1 term, so the colour depends on the normal
+  Shader shader(context);
+  VertexVisibility visibility(rig.triangles, rig.vertex_count, opaque_triangles(rig));
+  std::vector<float> host_positions(3 * static_cast<std::size_t>(rig.vertex_count));
 
   const Size sizes[] = {{640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}};
+  const DepthTest depth_tests[] = {DepthTest::kTileBinning, DepthTest::kAtomicMin, DepthTest::kCompareExchange};
+  const char* depth_test_names[] = {"binning", "atomic_min", "cas"};
   struct Frame {
     Size size;
     Intrinsics camera;
     PixelRegion region;
-    std::unique_ptr<Rasteriser> atomic_min, compare_exchange;
-    std::vector<double> wall_ms = {};
+    std::unique_ptr<Rasteriser> rasterisers[3];
   };
   std::vector<Frame> frames;
   for (const Size& s : sizes) {
     const Intrinsics camera = Intrinsics::from_fov_y(fov_y_deg, s.width, s.height);
     evaluator.evaluate(coefficients, pose, camera);
-    const PixelRegion region = bounding_region(evaluator.read().pixels, face_vertices, s.width, s.height);
-    frames.push_back({s, camera, region, std::make_unique<Rasteriser>(context, DepthTest::kAtomicMin),
-                      std::make_unique<Rasteriser>(context, DepthTest::kCompareExchange)});
+    Frame f{s, camera, bounding_region(evaluator.read().pixels, face_vertices, s.width, s.height), {}};
+    for (int m = 0; m < 3; ++m) f.rasterisers[m] = std::make_unique<Rasteriser>(context, depth_tests[m]);
+    frames.push_back(std::move(f));
   }
-  const Intrinsics hd = frames[2].camera;
+  Frame& hd = frames[2];
 
-  std::vector<Case> cases;
-  cases.push_back({"rig_eval", [&] {
-                     evaluator.evaluate(coefficients, pose, hd);
-                     return evaluator.last_kernel_ms();
-                   }});
-  cases.push_back({"normals", [&] {
-                     normals.compute(evaluator.camera_positions());
-                     return normals.last_kernel_ms();
-                   }});
-  evaluator.evaluate(coefficients, pose, hd);
-  const RigEvaluation hd_evaluation = evaluator.read();
-  cases.push_back({"raster_twin_1080p", [&] {
-                     Stopwatch watch;
-                     rasterise_twin(hd_evaluation.camera_positions, rig.triangles, face_triangles, hd,
-                                    frames[2].region);
-                     return watch.elapsed_ms();
-                   }});
-  for (Frame& f : frames) {
-    const std::string size = std::to_string(f.size.width) + "x" + std::to_string(f.size.height);
-    // The rig is evaluated for this size first (pixels differ; camera positions do not).
-    cases.push_back({"raster_" + size, [&] {
-                       evaluator.evaluate(coefficients, pose, f.camera);
-                       Stopwatch watch;
-                       f.atomic_min->rasterise(evaluator.camera_positions(), triangles, ids, id_count, f.camera,
-                                               f.region);
-                       f.wall_ms.push_back(watch.elapsed_ms());
-                       return f.atomic_min->last_kernel_ms();
-                     }});
-    cases.push_back({"raster_cas_" + size, [&] {
-                       f.compare_exchange->rasterise(evaluator.camera_positions(), triangles, ids, id_count,
-                                                     f.camera, f.region);
-                       return f.compare_exchange->last_kernel_ms();
-                     }});
-  }
-
-  for (int round = 0; round < kWarmup + kRuns; ++round)
-    for (Case& c : cases) {
-      const double ms = c.run_ms();
-      if (round >= kWarmup) c.samples.push_back(ms);
-    }
-  auto median = [&](const std::string& name) {
-    for (const Case& c : cases)
-      if (c.name == name) return summarise(c.samples).median_ms;
-    throw std::logic_error("no case " + name);
+  // One whole frame: every stage's device time (host time for the Embree stage, which includes reading the
+  // camera positions back) and the wall clock around all of it.
+  Samples samples;
+  auto render_frame = [&](Frame& f) {
+    const std::string size = f.size.name();
+    Stopwatch wall;
+    evaluator.evaluate(coefficients, pose, f.camera);
+    samples.add("rig_eval_" + size, evaluator.last_kernel_ms());
+    normals.compute(evaluator.camera_positions());
+    samples.add("normals_" + size, normals.last_kernel_ms());
+    Rasteriser& raster = *f.rasterisers[0];
+    raster.rasterise(evaluator.camera_positions(), triangles, ids, id_count, f.camera, f.region);
+    const RasterTimes& t = raster.last_times();
+    samples.add("raster_" + size, t.total_ms());
+    samples.add("raster_project_" + size, t.project_ms);
+    samples.add("raster_bin_" + size, t.bin_ms);
+    samples.add("raster_tile_" + size, t.cover_ms);
+    shader.shade(f.region, raster.triangle_buffer(), raster.barycentric_buffer(), triangles, normals.normals(),
+                 albedo, light);
+    samples.add("shade_" + size, shader.last_kernel_ms());
+    const double render_wall = wall.elapsed_ms();
+    Stopwatch host;
+    compute::check(context.queue().enqueueReadBuffer(evaluator.camera_positions(), CL_TRUE, 0,
+                                                     host_positions.size() * sizeof(float), host_positions.data()),
+                   "reading the camera positions");
+    visibility.update(host_positions);
+    const std::vector<std::uint8_t> seen = visibility.visible(landmarks);
+    samples.add("visibility_" + size, host.elapsed_ms());
+    samples.add("render_wall_" + size, render_wall);
+    samples.add("frame_wall_" + size, wall.elapsed_ms());
+    return std::count(seen.begin(), seen.end(), 1);
   };
 
-  // Correctness beside the speed: the 1080p kernel buffer against the twin.
-  evaluator.evaluate(coefficients, pose, hd);
-  frames[2].atomic_min->rasterise(evaluator.camera_positions(), triangles, ids, id_count, hd, frames[2].region);
-  const VisibilityBuffer device = frames[2].atomic_min->read();
-  const VisibilityBuffer twin =
-      rasterise_twin(hd_evaluation.camera_positions, rig.triangles, face_triangles, hd, frames[2].region);
-  long different_ids = 0, covered = 0;
-  for (std::size_t i = 0; i < device.triangle.size(); ++i) {
-    different_ids += device.triangle[i] != twin.triangle[i];
-    covered += device.triangle[i] >= 0;
+  evaluator.evaluate(coefficients, pose, hd.camera);
+  const RigEvaluation hd_evaluation = evaluator.read();
+  long visible_landmarks = 0;
+  for (int round = 0; round < kWarmup + kRuns; ++round) {
+    samples.record(round >= kWarmup);
+    for (Frame& f : frames) {
+      visible_landmarks = render_frame(f);
+      for (int m = 1; m < 3; ++m) {
+        f.rasterisers[m]->rasterise(evaluator.camera_positions(), triangles, ids, id_count, f.camera, f.region);
+        const RasterTimes& t = f.rasterisers[m]->last_times();
+        samples.add(std::string("raster_") + depth_test_names[m] + "_" + f.size.name(), t.total_ms());
+        samples.add(std::string("raster_") + depth_test_names[m] + "_cover_" + f.size.name(), t.cover_ms);
+        samples.add(std::string("raster_") + depth_test_names[m] + "_resolve_" + f.size.name(), t.resolve_ms);
+      }
+    }
+    Stopwatch watch;
+    rasterise_twin(hd_evaluation.camera_positions, rig.triangles, face_triangles, hd.camera, hd.region);
+    samples.add("raster_twin_1920x1080", watch.elapsed_ms());
   }
 
-  const double rig_ms = median("rig_eval"), normals_ms = median("normals");
+  // Correctness beside the speed: every depth test's 1080p buffer against the twin.
+  evaluator.evaluate(coefficients, pose, hd.camera);
+  const VisibilityBuffer twin =
+      rasterise_twin(hd_evaluation.camera_positions, rig.triangles, face_triangles, hd.camera, hd.region);
+  json::Value check = {{"pixels", static_cast<long>(twin.triangle.size())}};
+  long different_ids = 0;
+  for (int m = 0; m < 3; ++m) {
+    hd.rasterisers[m]->rasterise(evaluator.camera_positions(), triangles, ids, id_count, hd.camera, hd.region);
+    const VisibilityBuffer device = hd.rasterisers[m]->read();
+    long different = 0, covered = 0;
+    for (std::size_t i = 0; i < device.triangle.size(); ++i) {
+      different += device.triangle[i] != twin.triangle[i];
+      covered += device.triangle[i] >= 0;
+    }
+    check["covered"] = covered;
+    check[std::string("ids_different_from_twin_") + depth_test_names[m]] = different;
+    different_ids += different;
+  }
+
   Report report("render");
   report.set("device", context.device().platform + " / " + context.device().name);
   report.set("mesh", {{"rig", rig.name}, {"region", "face"}, {"triangles", id_count},
                       {"vertices", rig.vertex_count}, {"identity_modes", 0},
-                      {"face_fraction_of_frame_height", 0.4}, {"fov_y_deg", fov_y_deg}});
-  report.set("method", "rounds of one run per case, " + std::to_string(kWarmup) + " warm-up rounds, medians of " +
-                           std::to_string(kRuns) + "; *_ms from OpenCL profiling events (raster: fill + cover + "
-                           "resolve), raster_wall_ms around rasterise() (enqueue + wait); twin single-threaded");
+                      {"face_fraction_of_frame_height", 0.4}, {"fov_y_deg", fov_y_deg},
+                      {"visibility_queries", static_cast<long>(landmarks.size())},
+                      {"landmarks_visible", visible_landmarks}});
+  report.set("method",
+             "rounds of one run per case, " + std::to_string(kWarmup) + " warm-up rounds, medians (and minima) of " +
+                 std::to_string(kRuns) +
+                 "; *_ms of device stages from OpenCL profiling events, visibility_ms host wall clock (read back "
+                 "camera positions + Embree refit + 68 queries), *_wall_ms around the calls (enqueue + waits); "
+                 "twin single-threaded");
+  const std::pair<double, double> ticks_after = cpu_ticks();
   report.set("load_average_1min", {{"before", load_before}, {"after", load_average()}});
-  report.set("rig_eval_ms", rig_ms);
-  report.set("normals_ms", normals_ms);
-  report.set("raster_twin_1080p_ms", median("raster_twin_1080p"));
-  report.set("check_1080p", {{"pixels", static_cast<long>(device.triangle.size())}, {"covered", covered},
-                             {"ids_different_from_twin", different_ids}});
+  report.set("cpu_steal_fraction", (ticks_after.second - ticks_before.second) /
+                                       std::max(ticks_after.first - ticks_before.first, 1.0));
+  report.set("raster_twin_1920x1080_ms", samples.median("raster_twin_1920x1080"));
+  report.set("check_1920x1080", check);
 
   json::Value hd_row;
   for (Frame& f : frames) {
-    const std::string size = std::to_string(f.size.width) + "x" + std::to_string(f.size.height);
-    const double raster_ms = median("raster_" + size);
-    const double cas_ms = median("raster_cas_" + size);
-    std::vector<double> wall(f.wall_ms.begin() + kWarmup, f.wall_ms.end());
-    const double whole_ms = rig_ms + normals_ms + raster_ms;
+    const std::string size = f.size.name();
+    auto ms = [&](const std::string& stage) { return samples.median(stage + "_" + size); };
+    const double raster = ms("raster"), whole = ms("rig_eval") + ms("normals") + raster + ms("shade");
     json::Value row = {{"size", size},
                        {"region", {f.region.x0, f.region.y0, f.region.x1, f.region.y1}},
                        {"region_pixels", f.region.pixel_count()},
-                       {"raster_ms", raster_ms},
-                       {"raster_wall_ms", summarise(wall).median_ms},
-                       {"raster_cas_ms", cas_ms},
-                       {"whole_ms", whole_ms},
-                       {"megapixels_per_s", f.region.pixel_count() / raster_ms * 1e-3},
-                       {"megatriangles_per_s", id_count / raster_ms * 1e-3}};
+                       {"rig_eval_ms", ms("rig_eval")},
+                       {"normals_ms", ms("normals")},
+                       {"raster_ms", raster},
+                       {"raster_min_ms", samples.min("raster_" + size)},
+                       {"raster_passes_ms", {{"project", ms("raster_project")}, {"bin", ms("raster_bin")},
+                                             {"tile", ms("raster_tile")}}},
+                       {"raster_atomic_min_ms", ms("raster_atomic_min")},
+                       {"raster_atomic_min_min_ms", samples.min("raster_atomic_min_" + size)},
+                       {"raster_atomic_min_passes_ms", {{"cover", ms("raster_atomic_min_cover")},
+                                                        {"resolve", ms("raster_atomic_min_resolve")}}},
+                       {"raster_cas_ms", ms("raster_cas")},
+                       {"shade_ms", ms("shade")},
+                       {"visibility_ms", ms("visibility")},
+                       {"whole_ms", whole},
+                       {"whole_with_visibility_ms", whole + ms("visibility")},
+                       {"render_wall_ms", ms("render_wall")},
+                       {"frame_wall_ms", ms("frame_wall")},
+                       {"raster_megapixels_per_s", f.region.pixel_count() / raster * 1e-3},
+                       {"raster_megatriangles_per_s", id_count / raster * 1e-3},
+                       {"whole_megapixels_per_s", f.region.pixel_count() / whole * 1e-3},
+                       {"whole_megatriangles_per_s", id_count / whole * 1e-3}};
     if (f.size.width == 1920) hd_row = row;
     report.add_row(row);
   }
   const double raster_hd = hd_row["raster_ms"].get<double>(), whole_hd = hd_row["whole_ms"].get<double>();
-  report.set("whole_render_includes", "rig eval + normals + raster (shading and Embree visibility not yet built)");
-  report.set("targets", {{"raster_1080p_ms_at_most", kRasterTargetMs},
-                         {"whole_1080p_ms_at_most", kWholeTargetMs},
+  report.set("whole_render_includes", "rig eval + normals + raster (tile binning) + shade, device time; "
+                                      "whole_with_visibility adds the Embree stage (host)");
+  report.set("raster_method",
+             "tile binning (16x16 tiles, per-tile private keys, winners resolved in the tile pass), chosen over "
+             "the 64-bit atom_min and CAS-loop depth tests because it was faster in the same rounds at every size "
+             "(no region-sized clear, no scattered atomics, no second per-pixel pass reloading triangle setups)");
+  report.set("targets", {{"raster_1920x1080_ms_at_most", kRasterTargetMs},
+                         {"whole_1920x1080_ms_at_most", kWholeTargetMs},
                          {"raster_met", raster_hd <= kRasterTargetMs},
                          {"whole_met", whole_hd <= kWholeTargetMs}});
-  report.print_table({"size", "region_pixels", "raster_ms", "raster_wall_ms", "raster_cas_ms", "whole_ms",
-                      "megapixels_per_s", "megatriangles_per_s"});
-  std::cout << "rig eval " << rig_ms << " ms, normals " << normals_ms << " ms, raster twin (1080p) "
-            << median("raster_twin_1080p") << " ms; 1080p ids differing from the twin: " << different_ids << "\n"
+  report.print_table({"size", "region_pixels", "raster_ms", "raster_atomic_min_ms", "raster_cas_ms", "shade_ms",
+                      "visibility_ms", "whole_ms", "frame_wall_ms", "raster_megapixels_per_s",
+                      "raster_megatriangles_per_s"});
+  std::cout << "1080p: rig eval " << hd_row["rig_eval_ms"].get<double>() << " ms, normals "
+            << hd_row["normals_ms"].get<double>() << " ms, raster twin " << samples.median("raster_twin_1920x1080")
+            << " ms; ids differing from the twin (all depth tests): " << different_ids << "\n"
             << "targets at 1920x1080: raster " << raster_hd << " ms (<= 15: "
             << (raster_hd <= kRasterTargetMs ? "met" : "not met") << "), whole " << whole_hd << " ms (<= 30: "
-            << (whole_hd <= kWholeTargetMs ? "met" : "not met") << ")\n";
+            << (whole_hd <= kWholeTargetMs ? "met" : "not met") << "); load average " << load_before << " -> "
+            << load_average() << "\n";
   report.write(report_dir(argc, argv));
   return different_ids == 0 ? 0 : 1;
 }

@@ -48,6 +48,14 @@ FL_FN unsigned raster_float_bits(float f) {
 #define RASTER_GUARD_PX 2097152.0f     /* 2^21 px */
 #define RASTER_EMPTY_KEY 0xFFFFFFFFFFFFFFFFUL
 
+/* One vertex projected for rasterisation: snapped position (1/256 px; within the guard band it fits an int)
+   and 1/z, computed once per vertex and shared by its triangles. */
+typedef struct {
+  int x, y;
+  float inv_z;
+  int usable;  /* 0: at or before the near plane, beyond the guard band or not finite */
+} RasterVertex;
+
 /* One triangle set up for a region: snapped vertices, oriented edge functions, pixel range, 1/z plane. */
 typedef struct {
   raster_i64 x[3], y[3];       /* snapped vertices, 1/256 px */
@@ -62,9 +70,11 @@ typedef struct {
   float inv_z1, inv_z2;
 } RasterTriangle;
 
-FL_FN raster_i64 raster_floor_div(raster_i64 a, raster_i64 b) {
-  const raster_i64 q = a / b;
-  return (a % b != 0 && a < 0) ? q - 1 : q;
+/* ⌊a / 256⌋ for |a| < 2^40 by a shift of a non-negative value (a right shift of a negative one is
+   implementation-defined in C++17, and a 64-bit division costs tens of cycles per call). */
+#define RASTER_FLOOR_OFFSET ((raster_i64)1 << 40)
+FL_FN raster_i64 raster_floor_pixel(raster_i64 a) {
+  return (raster_i64)((raster_u64)(a + RASTER_FLOOR_OFFSET) >> 8) - (RASTER_FLOOR_OFFSET >> 8);
 }
 
 FL_FN raster_i64 raster_edge(raster_i64 ax, raster_i64 ay, raster_i64 bx, raster_i64 by, raster_i64 px,
@@ -78,29 +88,29 @@ FL_FN raster_i64 raster_top_left_bias(raster_i64 dx, raster_i64 dy) {
   return (dy < 0 || (dy == 0 && dx > 0)) ? 0 : -1;
 }
 
-FL_FN int raster_vertex_usable(const float* x_cam, const float* pixel) {
-  return x_cam[2] > RASTER_NEAR_Z && pixel[0] > -RASTER_GUARD_PX && pixel[0] < RASTER_GUARD_PX &&
-         pixel[1] > -RASTER_GUARD_PX && pixel[1] < RASTER_GUARD_PX;
+/* camera: fx, fy, cx, cy. */
+FL_FN void raster_project(const float* x_cam, const float* camera, RasterVertex* v) {
+  const float pinhole[6] = {camera[0], camera[1], camera[2], camera[3], 0.0f, 0.0f};
+  float pixel[2];
+  fl_project(pinhole, x_cam, pixel);
+  v->usable = x_cam[2] > RASTER_NEAR_Z && pixel[0] > -RASTER_GUARD_PX && pixel[0] < RASTER_GUARD_PX &&
+              pixel[1] > -RASTER_GUARD_PX && pixel[1] < RASTER_GUARD_PX;
+  v->x = v->usable ? (int)RASTER_RINT(pixel[0] * (float)RASTER_SUBPIXEL) : 0;
+  v->y = v->usable ? (int)RASTER_RINT(pixel[1] * (float)RASTER_SUBPIXEL) : 0;
+  v->inv_z = 1.0f / x_cam[2];
 }
 
-/* camera: fx, fy, cx, cy; region: x0, y0, x1, y1 (pixels [x0, x1) × [y0, y1)). Returns 0 when the triangle
-   is dropped (near plane, guard band, zero area) or covers no pixel centre of the region's bounding box. */
-FL_FN int raster_setup(const float* p0, const float* p1, const float* p2, const float* camera,
+/* region: x0, y0, x1, y1 (pixels [x0, x1) × [y0, y1)). Returns 0 when the triangle is dropped (a vertex not
+   usable, zero area) or covers no pixel centre of the region's bounding box. */
+FL_FN int raster_setup(const RasterVertex* v0, const RasterVertex* v1, const RasterVertex* v2,
                        const int* region, RasterTriangle* t) {
-  const float pinhole[6] = {camera[0], camera[1], camera[2], camera[3], 0.0f, 0.0f};
-  const float* p[3] = {p0, p1, p2};
-  for (int k = 0; k < 3; ++k) {
-    float pixel[2];
-    fl_project(pinhole, p[k], pixel);
-    if (!raster_vertex_usable(p[k], pixel)) return 0;
-    t->x[k] = (raster_i64)RASTER_RINT(pixel[0] * (float)RASTER_SUBPIXEL);
-    t->y[k] = (raster_i64)RASTER_RINT(pixel[1] * (float)RASTER_SUBPIXEL);
-  }
-  raster_i64 area = raster_edge(t->x[0], t->y[0], t->x[1], t->y[1], t->x[2], t->y[2]);
-  if (area == 0) return 0;
-  t->orientation = area > 0 ? 1 : -1;
-  t->area = area > 0 ? area : -area;
-
+  if (!v0->usable || !v1->usable || !v2->usable) return 0;
+  t->x[0] = v0->x;
+  t->y[0] = v0->y;
+  t->x[1] = v1->x;
+  t->y[1] = v1->y;
+  t->x[2] = v2->x;
+  t->y[2] = v2->y;
   raster_i64 min_x = t->x[0], max_x = t->x[0], min_y = t->y[0], max_y = t->y[0];
   for (int k = 1; k < 3; ++k) {
     min_x = t->x[k] < min_x ? t->x[k] : min_x;
@@ -109,15 +119,20 @@ FL_FN int raster_setup(const float* p0, const float* p1, const float* p2, const 
     max_y = t->y[k] > max_y ? t->y[k] : max_y;
   }
   /* Centre of pixel i: i·256 + 128 on the grid. */
-  const raster_i64 x_first = -raster_floor_div(RASTER_HALF_PIXEL - min_x, RASTER_SUBPIXEL);
-  const raster_i64 x_last = raster_floor_div(max_x - RASTER_HALF_PIXEL, RASTER_SUBPIXEL);
-  const raster_i64 y_first = -raster_floor_div(RASTER_HALF_PIXEL - min_y, RASTER_SUBPIXEL);
-  const raster_i64 y_last = raster_floor_div(max_y - RASTER_HALF_PIXEL, RASTER_SUBPIXEL);
+  const raster_i64 x_first = -raster_floor_pixel(RASTER_HALF_PIXEL - min_x);
+  const raster_i64 x_last = raster_floor_pixel(max_x - RASTER_HALF_PIXEL);
+  const raster_i64 y_first = -raster_floor_pixel(RASTER_HALF_PIXEL - min_y);
+  const raster_i64 y_last = raster_floor_pixel(max_y - RASTER_HALF_PIXEL);
   t->x_first = (int)(x_first > region[0] ? x_first : region[0]);
   t->x_last = (int)(x_last < region[2] - 1 ? x_last : region[2] - 1);
   t->y_first = (int)(y_first > region[1] ? y_first : region[1]);
   t->y_last = (int)(y_last < region[3] - 1 ? y_last : region[3] - 1);
   if (t->x_first > t->x_last || t->y_first > t->y_last) return 0;
+
+  const raster_i64 area = raster_edge(t->x[0], t->y[0], t->x[1], t->y[1], t->x[2], t->y[2]);
+  if (area == 0) return 0;
+  t->orientation = area > 0 ? 1 : -1;
+  t->area = area > 0 ? area : -area;
 
   /* Edge k is opposite vertex k: from vertex k+1 to vertex k+2. */
   for (int k = 0; k < 3; ++k) {
@@ -130,9 +145,9 @@ FL_FN int raster_setup(const float* p0, const float* p1, const float* p2, const 
   }
 
   t->inv_area = 1.0f / (float)t->area;
-  t->inv_z0 = 1.0f / p0[2];
-  t->inv_z1 = 1.0f / p1[2];
-  t->inv_z2 = 1.0f / p2[2];
+  t->inv_z0 = v0->inv_z;
+  t->inv_z1 = v1->inv_z;
+  t->inv_z2 = v2->inv_z;
   t->d_inv_z1 = t->inv_z1 - t->inv_z0;
   t->d_inv_z2 = t->inv_z2 - t->inv_z0;
   return 1;

@@ -151,7 +151,49 @@ TEST_P(RandomSoup, CompareExchangeDepthTestMatchesTheTwin) {
   EXPECT_TRUE(diff.within_tolerance()) << diff;
 }
 
+TEST_P(RandomSoup, AtomicMinDepthTestMatchesTheTwin) {
+  const Mesh mesh = random_soup(GetParam());
+  const VisibilityBuffer twin = rasterise_twin(mesh.positions, mesh.triangles, mesh.all_ids(), camera(), kPlate);
+  const auto diff = compare(rasterise_on_device(mesh, mesh.all_ids(), kPlate, DepthTest::kAtomicMin), twin);
+  EXPECT_TRUE(diff.within_tolerance()) << diff;
+}
+
 INSTANTIATE_TEST_SUITE_P(Seeds, RandomSoup, ::testing::Values(1u, 2u, 3u));
+
+// Triangles spanning the plate land in every tile: far more list entries than the binning pass first
+// holds, so it grows its lists and covers the frame again; the buffer is still the twin's.
+Mesh plate_spanning_triangles() {
+  Mesh mesh;
+  for (int k = 0; k < 4; ++k)
+    mesh.triangle_at({-50.0 + 7 * k, 700.0 - 11 * k, 320.0}, {-30.0, -20.0 + 5 * k, 530.0}, {3.0 + k, 5.0, 8.0 - k});
+  return mesh;
+}
+
+TEST(TileBinning, TrianglesOverManyTilesMatchTheTwin) {
+  const Mesh mesh = plate_spanning_triangles();
+  const VisibilityBuffer twin = rasterise_twin(mesh.positions, mesh.triangles, mesh.all_ids(), camera(), kPlate);
+  const auto diff = compare(rasterise_on_device(mesh, mesh.all_ids(), kPlate, DepthTest::kTileBinning), twin);
+  EXPECT_TRUE(diff.within_tolerance()) << diff;
+  EXPECT_GT(diff.covered, diff.pixels / 2) << diff;
+}
+
+// Frames of different meshes and regions through one rasteriser: nothing of the first frame's tiles,
+// lists or setups leaks into the second.
+TEST(TileBinning, SecondFrameOnTheSameRasteriserMatchesTheTwin) {
+  const Mesh first = plate_spanning_triangles(), second = random_soup(7);
+  const PixelRegion region{37, 61, 515, 402};
+  compute::Context context;
+  Rasteriser rasteriser(context, DepthTest::kTileBinning);
+  rasteriser.rasterise(device_copy(context, first.positions), device_copy(context, first.triangles),
+                       device_copy(context, first.all_ids()), 4, camera(), kPlate);
+  rasteriser.rasterise(device_copy(context, second.positions), device_copy(context, second.triangles),
+                       device_copy(context, second.all_ids()), static_cast<int>(second.all_ids().size()), camera(),
+                       region);
+  const auto diff =
+      compare(rasteriser.read(), rasterise_twin(second.positions, second.triangles, second.all_ids(), camera(), region));
+  EXPECT_TRUE(diff.within_tolerance()) << diff;
+  EXPECT_GT(diff.covered, diff.pixels / 2) << diff;
+}
 
 // Negative control: moving one vertex by a tenth of a pixel is caught by the comparison.
 TEST(RasterComparison, CatchesATenthOfAPixel) {

@@ -33,10 +33,20 @@ struct VisibilityBuffer {
 PixelRegion bounding_region(const std::vector<float>& pixels, const std::vector<int>& vertices, int width,
                             int height, int margin = 1);
 
-// How raster_cover min-combines depth keys: 64-bit atom_min (cl_khr_int64_extended_atomics), or an
-// atom_cmpxchg loop (cl_khr_int64_base_atomics only). Both give the same buffer; the default takes atom_min
-// where the device has it. The choice is for benchmarks and drivers whose atom_min is slow.
-enum class DepthTest { kDeviceDefault, kAtomicMin, kCompareExchange };
+// How the depth test combines keys (bits(z) << 32 | triangle id): per tile in a private tile of keys after
+// binning the triangles (int32 atomics only; the default, fastest on PoCL: bench/render), or per pixel of
+// the region with 64-bit atom_min (cl_khr_int64_extended_atomics) or an atom_cmpxchg loop
+// (cl_khr_int64_base_atomics). All give the same buffer; the choice is for benchmarks and for devices where
+// another is faster. kernels/raster.cl says why binning is the default.
+enum class DepthTest { kDeviceDefault, kTileBinning, kAtomicMin, kCompareExchange };
+
+// Device time of one rasterise() call per pass, from the OpenCL profiling events. Tile binning: project,
+// bin (count, offsets, fill, and the read of the list length between them is not device time), cover
+// (raster_tile, which resolves too). Atomic depth tests: project, clear, cover, resolve.
+struct RasterTimes {
+  double project_ms = 0, clear_ms = 0, bin_ms = 0, cover_ms = 0, resolve_ms = 0;
+  double total_ms() const { return project_ms + clear_ms + bin_ms + cover_ms + resolve_ms; }
+};
 
 // Rasterises triangles given by id into a visibility buffer: coverage by pixel centre (top-left rule, edge
 // functions in 64-bit integers on vertices snapped to 1/256 px), depth order (z, triangle id) so equal depths
@@ -45,7 +55,7 @@ enum class DepthTest { kDeviceDefault, kAtomicMin, kCompareExchange };
 // raster is undistorted, DESIGN.md §4). kernels/shared/raster.h says why.
 class Rasteriser {
  public:
-  // Error(kDevice) when the device lacks the atomics `depth_test` needs.
+  // Error(kDevice) when the device lacks the 64-bit atomics an atomic `depth_test` needs.
   explicit Rasteriser(compute::Context& context, DepthTest depth_test = DepthTest::kDeviceDefault);
 
   // camera_positions: vertex_count × 3 floats on the device; triangles: all the mesh's triangles
@@ -62,20 +72,37 @@ class Rasteriser {
   const cl::Buffer& depth_buffer() const { return depth_; }
   const PixelRegion& region() const { return region_; }
   VisibilityBuffer read() const;
-  double last_kernel_ms() const { return last_kernel_ms_; }  // all raster kernels of the last call
+  double last_kernel_ms() const { return last_times_.total_ms(); }  // all raster kernels of the last call
+  const RasterTimes& last_times() const { return last_times_; }
 
  private:
   void reserve(long pixels);
+  // The passes after the vertex projection, for the two kinds of depth test.
+  void bin_and_cover(const cl::Buffer& triangles, const cl::Buffer& triangle_ids, int triangle_id_count,
+                     int triangle_capacity, int vertex_capacity, const cl_int4& region_arg);
+  void cover_and_resolve(const cl::Buffer& triangles, const cl::Buffer& triangle_ids, int triangle_id_count,
+                         int triangle_capacity, int vertex_capacity, const cl_int4& region_arg);
+
+  // A device buffer that only grows, so that frames of one size allocate once.
+  struct Storage {
+    cl::Buffer buffer;
+    std::size_t bytes = 0;
+  };
+  const cl::Buffer& ensure(Storage& storage, std::size_t bytes, const char* what);
 
   compute::Context& context_;
+  DepthTest depth_test_;
   PixelRegion region_;
-  long capacity_ = 0;  // pixels the buffers hold
-  cl::Buffer keys_;    // (bits(z) << 32 | id) per pixel, the depth test's state
-  cl::Buffer setups_;  // per triangle id: its setup, from the cover pass for the resolve pass
-  std::size_t setup_capacity_ = 0;  // bytes
+  long capacity_ = 0;  // pixels the output buffers hold
+  Storage vertices_;  // RasterVertex per vertex
+  Storage setups_;    // RasterTriangle per triangle id, from binning or cover for the last pass
+  // Tile binning: per listed triangle its tile range; per tile its count, list offset and fill cursor;
+  // the lists.
+  Storage tile_ranges_, tile_counts_, tile_offsets_, tile_cursors_, tile_triangles_;
+  cl::Buffer keys_;    // atomic depth tests: (bits(z) << 32 | id) per pixel
   cl::Buffer triangle_, barycentrics_, depth_;
-  cl::Kernel cover_, resolve_;
-  double last_kernel_ms_ = 0;
+  cl::Kernel project_, bin_count_, bin_offsets_, bin_fill_, tile_, cover_, resolve_;
+  RasterTimes last_times_;
 };
 
 // The twin: every triangle against every pixel centre of its bounding box, with kernels/shared/raster.h's

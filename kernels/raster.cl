@@ -12,10 +12,12 @@
    cl_khr_int64_extended_atomics (-DRASTER_CAS_MIN) an atom_cmpxchg loop (DESIGN.md §9); raster_resolve, one
    work-item per pixel, recomputes the winner's depth and barycentrics from its setup.
 
-   Why binning on PoCL (bench/render measures both, bench/reports/render.json holds the figures): the atomic
-   method pays a region-sized clear, an atomic per covered pixel scattered over the whole region and a
-   second pass that gathers a setup per pixel; the tile kernel keeps a tile's keys and its triangles'
-   setups in cache and resolves in the same pass. Both skip triangles whose setup fails (see raster.h).
+   Why binning by default (bench/render measures all three in the same rounds; bench/reports/render.json):
+   it needs only int32 atomics, and per pixel it does less: one pass over a tile whose keys and triangles'
+   setups stay in cache, where the atomic method pays a region-sized clear, an atomic per covered pixel
+   scattered over the region and a resolve pass that reloads a setup per pixel. On PoCL (2 cores) it is
+   clearly faster at 4K, ahead or level at 1080p, and at 640×480 its fixed binning cost (~2.5 ms: count,
+   prefix sum, fill) makes atom_min as fast or faster. Both skip triangles whose setup fails (raster.h).
 
    Positions and indices are read with the buffer capacities, so an id or vertex index out of range is
    skipped rather than read out of bounds. */

@@ -249,6 +249,9 @@ int run(int argc, char** argv) {
   report.set("cpu_steal_fraction", (ticks_after.second - ticks_before.second) /
                                        std::max(ticks_after.first - ticks_before.first, 1.0));
   report.set("raster_twin_1920x1080_ms", samples.median("raster_twin_1920x1080"));
+  // A ratio measured in the same rounds survives the machine's load better than the absolute figures.
+  report.set("raster_speedup_over_twin_1920x1080",
+             samples.median("raster_twin_1920x1080") / samples.median("raster_1920x1080"));
   report.set("check_1920x1080", check);
 
   json::Value hd_row;
@@ -287,9 +290,11 @@ int run(int argc, char** argv) {
   report.set("whole_render_includes", "rig eval + normals + raster (tile binning) + shade, device time; "
                                       "whole_with_visibility adds the Embree stage (host)");
   report.set("raster_method",
-             "tile binning (16x16 tiles, per-tile private keys, winners resolved in the tile pass), chosen over "
-             "the 64-bit atom_min and CAS-loop depth tests because it was faster in the same rounds at every size "
-             "(no region-sized clear, no scattered atomics, no second per-pixel pass reloading triangle setups)");
+             "tile binning (16x16 tiles, per-tile private keys, winners resolved in the tile pass): needs no 64-bit "
+             "atomics, and its cost grows with pixels more slowly than the atomic depth tests' (one pass over a "
+             "tile in cache instead of a region-sized clear, scattered atomics and a resolve pass reloading each "
+             "winner's setup); it pays a fixed ~2.5 ms for binning, so at 640x480 the atomic tests are as fast or "
+             "faster. Compare raster_ms with raster_atomic_min_ms / raster_cas_ms per row (same rounds)");
   report.set("targets", {{"raster_1920x1080_ms_at_most", kRasterTargetMs},
                          {"whole_1920x1080_ms_at_most", kWholeTargetMs},
                          {"raster_met", raster_hd <= kRasterTargetMs},

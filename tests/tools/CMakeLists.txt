@@ -21,3 +21,19 @@ facelab_cli_test(cli.rig_info_counts_ict 0 "vertices +26719" rig rig info ${FACE
 facelab_cli_test(cli.info_summarises_carphone 0 "frames 1-120 \\(120 frames\\)" "rig;integration" info ${_carphone})
 facelab_cli_test(cli.rig_eval_on_carphone_agrees_with_twin 0 "\\(agree\\)" "rig;integration"
   rig eval --shot ${_carphone} --out ${PROJECT_BINARY_DIR}/test-out/rig_eval_carphone --runs 3)
+
+facelab_cli_test(cli.plugins_lists_the_builtin_detectors 0 "mediapipe478.*" unit plugins)
+facelab_cli_test(cli.synth_explains_itself 0 "usage: facelab_batch synth" unit synth --help)
+facelab_cli_test(cli.render_needs_a_solution 2 "render needs --solution" unit render ${_carphone} --out x)
+facelab_cli_test(cli.landmarks_finds_the_astronaut 0 "faces found in 1 of 1 frames" integration
+  landmarks ${FACELAB_TEST_SHARED}/images/astronaut.png --plugin mediapipe478
+  --out ${PROJECT_BINARY_DIR}/test-out/landmarks_astronaut)
+
+# A synthetic shot, then its review renders from its own ground truth: the two commands a supervisor chains.
+set(_synth ${PROJECT_BINARY_DIR}/test-out/cli_synth)
+facelab_cli_test(cli.synth_writes_a_shot 0 "gt.json" "rig;integration"
+  synth --rig ${FACELAB_TEST_RIG} --out ${_synth} --frames 2 --size 160x120)
+facelab_cli_test(cli.render_reviews_the_synthetic_gt 0 "rendered 2" "rig;integration"
+  render ${_synth}/shot.json --solution ${_synth}/gt.json --out ${_synth}/review)
+set_tests_properties(cli.synth_writes_a_shot PROPERTIES FIXTURES_SETUP synthetic_shot)
+set_tests_properties(cli.render_reviews_the_synthetic_gt PROPERTIES FIXTURES_REQUIRED synthetic_shot)

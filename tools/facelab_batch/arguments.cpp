@@ -1,5 +1,7 @@
 #include "arguments.h"
 
+#include <cstdio>
+
 #include "facelab/error.h"
 
 namespace facelab::cli {
@@ -63,6 +65,19 @@ int Arguments::int_or(const std::string& name, int fallback) const {
   } catch (const std::exception&) {
   }
   throw Error(ErrorKind::kUsage, "option --" + name + " expects an integer, got '" + *v + "'");
+}
+
+std::optional<std::array<int, 2>> Arguments::frame_range(const std::string& name) const {
+  const auto text = value(name);
+  if (!text) return std::nullopt;
+  int first = 0, last = 0;
+  char dash = 0, tail = 0;
+  const int read = std::sscanf(text->c_str(), "%d%c%d%c", &first, &dash, &last, &tail);
+  if (read == 1) return std::array<int, 2>{first, first};
+  if (read != 3 || dash != '-' || first > last)
+    throw Error(ErrorKind::kUsage,
+                "--" + name + " " + *text + ": expected A-B with A <= B (or one frame number)");
+  return std::array<int, 2>{first, last};
 }
 
 }  // namespace facelab::cli

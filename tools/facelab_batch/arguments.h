@@ -2,6 +2,7 @@
 // what each subcommand declares, so a typo is an error that names it rather than a silently ignored option.
 #pragma once
 
+#include <array>
 #include <map>
 #include <optional>
 #include <set>
@@ -25,6 +26,8 @@ class Arguments {
   std::optional<std::string> value(const std::string& name) const;
   std::string value_or(const std::string& name, const std::string& fallback) const;
   int int_or(const std::string& name, int fallback) const;  // Error(kUsage) when not an integer
+  // An inclusive frame range "A-B" (or one frame "A"); Error(kUsage) when malformed or A > B.
+  std::optional<std::array<int, 2>> frame_range(const std::string& name) const;
 
  private:
   std::vector<std::string> positional_;

@@ -31,7 +31,8 @@ points and face numbers. PLATE is an image, an image sequence (plate.%04d.png) o
 Faces are numbered per frame from left to right; linking them into actor tracks over the shot is a later
 step, so 'track' is that number and 'actor' is null.
 
-  --plugin NAME     the landmark plugin (see 'facelab_batch plugins')
+  --plugin NAME     the landmark plugin (see 'facelab_batch plugins'); default for a SHOT: the plugin
+                    its first actor's 'landmarks' names
   --out DIR         where landmarks.json and overlays/ go
   --frames A-B      inclusive plate frame range (default: the shot's frames, or the whole plate)
   --config JSON     the plugin's config object (default: the shot actor's 'landmarks' object when its
@@ -43,16 +44,6 @@ step, so 'track' is that number and 'actor' is null.
 
 // How far a face may move between frames and still count as "still there" for tracking mode.
 constexpr double kTrackingMinIou = 0.3;
-
-std::array<int, 2> parse_frames(const std::string& text) {
-  int a = 0, b = 0;
-  char dash = 0, extra = 0;
-  const int n = std::sscanf(text.c_str(), "%d%c%d%c", &a, &dash, &b, &extra);
-  if (n == 1) return {a, a};
-  if (n != 3 || dash != '-' || a > b)
-    throw Error(ErrorKind::kUsage, "--frames " + text + ": expected A-B with A <= B (or one frame number)");
-  return {a, b};
-}
 
 double iou(const std::array<double, 4>& a, const std::array<double, 4>& b) {
   const double w = std::min(a[2], b[2]) - std::max(a[0], b[0]);
@@ -144,9 +135,8 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
     return kExitOk;
   }
   const fs::path input = a.one_positional("SHOT or PLATE");
-  const auto plugin = a.value("plugin");
+  std::optional<std::string> plugin = a.value("plugin");
   const auto out = a.value("out");
-  if (!plugin) throw Error(ErrorKind::kUsage, "landmarks needs --plugin NAME (see 'facelab_batch plugins')");
   if (!out) throw Error(ErrorKind::kUsage, "landmarks needs --out DIR");
   const int progress = a.int_or("progress", 10);
 
@@ -159,20 +149,24 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
     source = shot.plates;
     frames = shot.frames;
     config_dir = shot.file.parent_path();
+    if (!plugin && !shot.actors.empty() && !shot.actors.front().landmark_plugin.empty())
+      plugin = shot.actors.front().landmark_plugin;
     for (const auto& actor : shot.actors)
-      if (actor.landmark_plugin == *plugin) {
+      if (plugin && actor.landmark_plugin == *plugin) {
         config = actor.landmarks_config;
         break;
       }
   } else {
     source.path = input;
   }
+  if (!plugin)
+    throw Error(ErrorKind::kUsage, "landmarks needs --plugin NAME (see 'facelab_batch plugins')");
   if (const auto text = a.value("config")) {
     config = json::parse_text(*text, "--config");
     config_dir = fs::current_path();
   }
   Plates plates(source);
-  if (const auto text = a.value("frames")) frames = parse_frames(*text);
+  if (const auto range = a.frame_range("frames")) frames = range;
   if (!frames) frames = std::array<int, 2>{plates.first_frame(), plates.last_frame()};
   if ((*frames)[0] < plates.first_frame() || (*frames)[1] > plates.last_frame())
     throw Error(ErrorKind::kUsage, "frames " + std::to_string((*frames)[0]) + "-" + std::to_string((*frames)[1]) +

@@ -1,5 +1,4 @@
 // facelab_batch render: review renders of a solution over its shot's plates (DESIGN.md §8).
-#include <cstdio>
 #include <iostream>
 #include <string>
 
@@ -34,16 +33,6 @@ options:
   --format png|jpg   8-bit image format (default png); images are sRGB-encoded
 )";
 
-std::array<int, 2> parse_frames(const std::string& text) {
-  int first = 0, last = 0;
-  char dash = 0, tail = 0;
-  const int read = std::sscanf(text.c_str(), "%d%c%d%c", &first, &dash, &last, &tail);
-  if (read == 1) return {first, first};
-  if (read != 3 || dash != '-' || first > last)
-    throw Error(ErrorKind::kUsage, "--frames " + text + ": expected A-B with A <= B (or one frame number)");
-  return {first, last};
-}
-
 }  // namespace
 
 int run_render(const std::vector<std::string>& args, const GlobalOptions& global) {
@@ -60,7 +49,7 @@ int run_render(const std::vector<std::string>& args, const GlobalOptions& global
 
   ReviewOptions options;
   options.out = *out;
-  if (const auto frames = a.value("frames")) options.frames = parse_frames(*frames);
+  options.frames = a.frame_range("frames");
   const std::string format = a.value_or("format", "png");
   if (format == "png") options.format = ReviewImageFormat::kPng;
   else if (format == "jpg" || format == "jpeg") options.format = ReviewImageFormat::kJpeg;

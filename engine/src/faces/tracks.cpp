@@ -1,0 +1,313 @@
+#include "facelab/tracks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "facelab/error.h"
+#include "facelab/log.h"
+
+namespace facelab {
+namespace {
+
+using Box = std::array<double, 4>;
+
+double iou(const Box& a, const Box& b) {
+  const double w = std::min(a[2], b[2]) - std::max(a[0], b[0]);
+  const double h = std::min(a[3], b[3]) - std::max(a[1], b[1]);
+  if (w <= 0 || h <= 0) return 0;
+  const double inter = w * h;
+  const double all = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter;
+  return all > 0 ? inter / all : 0;
+}
+
+double centre_x(const Box& b) { return 0.5 * (b[0] + b[2]); }
+
+struct Observation {
+  int frame_index;  // into LandmarkFile::frames
+  int face;         // into that frame's faces
+};
+
+// An unbroken track: one face per frame where it was seen, with the state that predicts the next frame.
+struct Track {
+  int id = 0;
+  std::vector<Observation> observations;
+  Box box{};             // at the last observation
+  Box velocity{};        // per frame, smoothed over observations
+  std::vector<double> points;
+  int last_frame = 0;    // plate frame number of the last observation
+
+  int first_frame(const LandmarkFile& file) const { return file.frames[observations.front().frame_index].frame; }
+  int length() const { return static_cast<int>(observations.size()); }
+  const FaceLandmarks* face_on(const LandmarkFile& file, int frame_index) const {
+    for (const Observation& o : observations)
+      if (o.frame_index == frame_index) return &file.frames[frame_index].faces[o.face];
+    return nullptr;
+  }
+};
+
+// Mean distance of the detection's points to the track's last points moved by `shift`, over `scale`;
+// 0 when they share no finite point (a layout without points, or an imported box).
+double landmark_distance(const std::vector<double>& previous, const std::vector<double>& points, int dims,
+                         double shift_u, double shift_v, double scale) {
+  if (previous.size() != points.size() || dims < 2 || !(scale > 0)) return 0;
+  double sum = 0;
+  int count = 0;
+  for (std::size_t i = 0; i + 1 < points.size(); i += dims) {
+    if (!std::isfinite(previous[i]) || !std::isfinite(previous[i + 1]) || !std::isfinite(points[i]) ||
+        !std::isfinite(points[i + 1]))
+      continue;
+    sum += std::hypot(points[i] - previous[i] - shift_u, points[i + 1] - previous[i + 1] - shift_v);
+    ++count;
+  }
+  return count ? sum / count / scale : 0;
+}
+
+// Frame-to-frame linking, forward over the file.
+std::vector<Track> link_tracks(const LandmarkFile& file, const TrackOptions& options) {
+  std::vector<Track> tracks;
+  std::vector<int> alive;  // indices into tracks
+  for (int fi = 0; fi < static_cast<int>(file.frames.size()); ++fi) {
+    const LandmarkFrame& frame = file.frames[fi];
+    alive.erase(std::remove_if(alive.begin(), alive.end(),
+                               [&](int t) { return frame.frame - tracks[t].last_frame - 1 > options.max_missing; }),
+                alive.end());
+    struct Pair {
+      double cost;
+      int track, face;
+    };
+    std::vector<Pair> pairs;
+    std::vector<Box> predicted(alive.size());
+    for (std::size_t k = 0; k < alive.size(); ++k) {
+      const Track& t = tracks[alive[k]];
+      const double gap = frame.frame - t.last_frame;
+      for (int c = 0; c < 4; ++c) predicted[k][c] = t.box[c] + gap * t.velocity[c];
+      const Box& p = predicted[k];
+      const double scale = std::sqrt(std::max(0.0, (p[2] - p[0]) * (p[3] - p[1])));
+      const double shift_u = 0.5 * (p[0] + p[2] - t.box[0] - t.box[2]);
+      const double shift_v = 0.5 * (p[1] + p[3] - t.box[1] - t.box[3]);
+      for (int f = 0; f < static_cast<int>(frame.faces.size()); ++f) {
+        const FaceLandmarks& face = frame.faces[f];
+        const double cost = 1 - iou(p, face.box) +
+                            options.landmark_weight *
+                                landmark_distance(t.points, face.points, file.dimensions, shift_u, shift_v, scale);
+        if (cost <= options.max_cost) pairs.push_back({cost, alive[k], f});
+      }
+    }
+    // Greedy by cost: the best-fitting pair first, so a detection goes to its own track whenever that one
+    // is in gate, and a track left without its face coasts instead of taking a neighbour's.
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+      return a.cost != b.cost ? a.cost < b.cost : a.track != b.track ? a.track < b.track : a.face < b.face;
+    });
+    std::vector<bool> face_taken(frame.faces.size(), false);
+    std::set<int> track_taken;
+    auto observe = [&](Track& t, int f) {
+      const FaceLandmarks& face = frame.faces[f];
+      if (!t.observations.empty()) {
+        const double gap = frame.frame - t.last_frame;
+        for (int c = 0; c < 4; ++c) {
+          const double v = (face.box[c] - t.box[c]) / gap;
+          t.velocity[c] = t.observations.size() == 1 ? v : 0.5 * (t.velocity[c] + v);
+        }
+      }
+      t.observations.push_back({fi, f});
+      t.box = face.box;
+      t.points = face.points;
+      t.last_frame = frame.frame;
+    };
+    for (const Pair& p : pairs) {
+      if (face_taken[p.face] || track_taken.count(p.track)) continue;
+      face_taken[p.face] = true;
+      track_taken.insert(p.track);
+      observe(tracks[p.track], p.face);
+    }
+    for (int f = 0; f < static_cast<int>(frame.faces.size()); ++f) {
+      if (face_taken[f]) continue;
+      Track t;
+      t.id = static_cast<int>(tracks.size()) + 1;
+      observe(t, f);
+      alive.push_back(static_cast<int>(tracks.size()));
+      tracks.push_back(std::move(t));
+    }
+  }
+  return tracks;
+}
+
+// Which tracks make up each actor.
+class ActorLinks {
+ public:
+  ActorLinks(const LandmarkFile& file, const std::vector<Track>& tracks, std::size_t actors)
+      : file_(file), tracks_(tracks), owner_(tracks.size(), -1), members_(actors) {}
+
+  bool free(int track) const { return owner_[track] < 0; }
+  bool empty(int actor) const { return members_[actor].empty(); }
+  void take(int actor, int track) {
+    owner_[track] = actor;
+    members_[actor].push_back(track);
+  }
+  const std::vector<int>& members(int actor) const { return members_[actor]; }
+  const FaceLandmarks& face(const Observation& o) const { return file_.frames[o.frame_index].faces[o.face]; }
+  int owner(int track) const { return owner_[track]; }
+
+  // Whether `track` is seen on a frame within the span of one of the actor's tracks.
+  bool overlaps(int actor, int track) const {
+    const Track& t = tracks_[track];
+    for (int m : members_[actor]) {
+      const Track& o = tracks_[m];
+      if (t.first_frame(file_) <= o.last_frame && o.first_frame(file_) <= t.last_frame) return true;
+    }
+    return false;
+  }
+
+  // 1 − IoU of the track's box and the actor's box at the ends that face each other across the gap.
+  double relink_cost(int actor, int track) const {
+    const Track& t = tracks_[track];
+    double best = std::numeric_limits<double>::infinity();
+    for (int m : members_[actor]) {
+      const Track& o = tracks_[m];
+      const bool after = t.first_frame(file_) > o.last_frame;
+      const Observation& near = after ? t.observations.front() : t.observations.back();
+      const Observation& other = after ? o.observations.back() : o.observations.front();
+      best = std::min(best, 1 - iou(face(near).box, face(other).box));
+    }
+    return best;
+  }
+
+ private:
+  const LandmarkFile& file_;
+  const std::vector<Track>& tracks_;
+  std::vector<int> owner_;
+  std::vector<std::vector<int>> members_;
+};
+
+// A file shorter than min_track_frames (a single image) still has real tracks.
+int min_length(const LandmarkFile& file, const TrackOptions& options) {
+  return std::max(1, std::min(options.min_track_frames, static_cast<int>(file.frames.size())));
+}
+
+// The real tracks (long enough) seen on frame fi that satisfy `wanted`.
+template <typename Wanted>
+std::vector<int> tracks_on(const LandmarkFile& file, const std::vector<Track>& tracks, int fi, int min_length,
+                           Wanted wanted) {
+  std::vector<int> seen;
+  for (int t = 0; t < static_cast<int>(tracks.size()); ++t)
+    if (tracks[t].length() >= min_length && wanted(t) && tracks[t].face_on(file, fi)) seen.push_back(t);
+  return seen;
+}
+
+TrackAssignment assign(LandmarkFile& file, const std::vector<Track>& tracks, const std::vector<TrackedActor>& actors,
+                       const TrackOptions& options) {
+  std::set<std::string> names;
+  for (const TrackedActor& a : actors)
+    if (!names.insert(a.name).second) throw Error(ErrorKind::kUsage, "actor '" + a.name + "' is named twice");
+
+  ActorLinks links(file, tracks, actors.size());
+  std::vector<int> unseeded;
+  for (int a = 0; a < static_cast<int>(actors.size()); ++a) {
+    const auto& hint = actors[a].hint;
+    int seed = -1;
+    if (hint) {
+      const auto frame = std::find_if(file.frames.begin(), file.frames.end(),
+                                      [&](const LandmarkFrame& f) { return f.frame == hint->frame; });
+      double best = options.min_hint_iou;
+      for (int t = 0; frame != file.frames.end() && t < static_cast<int>(tracks.size()); ++t) {
+        const FaceLandmarks* face = tracks[t].face_on(file, static_cast<int>(frame - file.frames.begin()));
+        if (face && links.free(t) && iou(face->box, hint->box) >= best) best = iou(face->box, hint->box), seed = t;
+      }
+      if (seed < 0)
+        log::warning("actor '", actors[a].name, "': no face on frame ", hint->frame,
+                     " overlaps its hint box; it is ordered left to right with the actors without a hint");
+    }
+    if (seed >= 0)
+      links.take(a, seed);
+    else
+      unseeded.push_back(a);
+  }
+
+  // Actors without a (matching) hint: left to right on the first frame where that many free tracks are seen,
+  // the longest ones where more are; else on the frame that shows the most.
+  if (!unseeded.empty()) {
+    const auto is_free = [&](int t) { return links.free(t); };
+    std::vector<int> chosen;
+    for (int fi = 0; fi < static_cast<int>(file.frames.size()); ++fi) {
+      std::vector<int> seen = tracks_on(file, tracks, fi, min_length(file, options), is_free);
+      if (seen.size() <= chosen.size()) continue;
+      std::stable_sort(seen.begin(), seen.end(),
+                       [&](int a, int b) { return tracks[a].length() > tracks[b].length(); });
+      if (seen.size() > unseeded.size()) seen.resize(unseeded.size());
+      std::sort(seen.begin(), seen.end(), [&](int a, int b) {
+        return centre_x(tracks[a].face_on(file, fi)->box) < centre_x(tracks[b].face_on(file, fi)->box);
+      });
+      chosen = seen;
+      if (chosen.size() == unseeded.size()) break;
+    }
+    for (std::size_t k = 0; k < chosen.size(); ++k) links.take(unseeded[k], chosen[k]);
+  }
+
+  // Tracks that continue an actor after a drop-out longer than the prediction bridges.
+  for (;;) {
+    double best = options.relink_max_cost;
+    int best_actor = -1, best_track = -1;
+    for (int t = 0; t < static_cast<int>(tracks.size()); ++t) {
+      if (!links.free(t) || tracks[t].length() < min_length(file, options)) continue;
+      for (int a = 0; a < static_cast<int>(actors.size()); ++a) {
+        if (links.empty(a) || links.overlaps(a, t)) continue;
+        const double cost = links.relink_cost(a, t);
+        if (cost <= best) best = cost, best_actor = a, best_track = t;
+      }
+    }
+    if (best_actor < 0) break;
+    links.take(best_actor, best_track);
+  }
+
+  TrackAssignment result;
+  for (LandmarkFrame& frame : file.frames)
+    for (FaceLandmarks& face : frame.faces) face.actor.reset();
+  for (int t = 0; t < static_cast<int>(tracks.size()); ++t)
+    for (const Observation& o : tracks[t].observations) {
+      FaceLandmarks& face = file.frames[o.frame_index].faces[o.face];
+      face.track = tracks[t].id;
+      if (links.owner(t) >= 0) face.actor = actors[links.owner(t)].name;
+    }
+  for (int a = 0; a < static_cast<int>(actors.size()); ++a) {
+    ActorTrack actor;
+    actor.name = actors[a].name;
+    std::vector<int> members = links.members(a);
+    std::sort(members.begin(), members.end(),
+              [&](int x, int y) { return tracks[x].first_frame(file) < tracks[y].first_frame(file); });
+    for (int t : members) actor.tracks.push_back(tracks[t].id);
+    for (const LandmarkFrame& frame : file.frames)
+      (actor_face(frame, actor.name) ? actor.frames : actor.missing_frames).push_back(frame.frame);
+    if (actor.frames.empty()) log::warning("actor '", actor.name, "': no face in any frame");
+    result.actors.push_back(std::move(actor));
+  }
+  for (const LandmarkFrame& frame : file.frames)
+    for (const FaceLandmarks& face : frame.faces) result.unassigned_faces += face.actor ? 0 : 1;
+  return result;
+}
+
+}  // namespace
+
+TrackAssignment assign_tracks(LandmarkFile& file, const std::vector<TrackedActor>& actors,
+                              const TrackOptions& options) {
+  return assign(file, link_tracks(file, options), actors, options);
+}
+
+TrackAssignment assign_tracks_left_to_right(LandmarkFile& file, const TrackOptions& options) {
+  const std::vector<Track> tracks = link_tracks(file, options);
+  std::size_t count = 0;
+  for (int fi = 0; fi < static_cast<int>(file.frames.size()); ++fi)
+    count = std::max(count, tracks_on(file, tracks, fi, min_length(file, options), [](int) { return true; }).size());
+  std::vector<TrackedActor> actors(count);
+  for (std::size_t a = 0; a < count; ++a) actors[a].name = "face" + std::to_string(a + 1);
+  return assign(file, tracks, actors, options);
+}
+
+const FaceLandmarks* actor_face(const LandmarkFrame& frame, const std::string& actor) {
+  for (const FaceLandmarks& face : frame.faces)
+    if (face.actor && *face.actor == actor) return &face;
+  return nullptr;
+}
+
+}  // namespace facelab

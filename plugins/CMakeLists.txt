@@ -20,6 +20,8 @@ add_library(facelab_plugin_abi INTERFACE)
 target_include_directories(facelab_plugin_abi INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/engine/include> $<INSTALL_INTERFACE:include>)
 
+add_subdirectory(support)
+
 file(GLOB _plugin_dirs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*/CMakeLists.txt)
 foreach(_file IN LISTS _plugin_dirs)
   get_filename_component(_dir ${_file} DIRECTORY)

@@ -2,7 +2,6 @@
 // landmark plugin ABI. All of dlib lives in this one file: its headers cost most of the build.
 #include <dlib/image_processing.h>
 #include <dlib/image_processing/frontal_face_detector.h>
-#include <openssl/evp.h>
 
 #include <algorithm>
 #include <array>
@@ -17,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "facelab/plugin/landmarks.h"
+#include "sha256.h"
 
 namespace {
 
@@ -50,28 +50,6 @@ int fail(const facelab_host_api* host, const std::string& message, int status = 
 
 void warn(const facelab_host_api* host, const std::string& message) {
   host->log(host->host, FACELAB_LOG_WARNING, message.c_str());
-}
-
-std::string sha256_of(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
-  EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr);
-  std::vector<char> chunk(1 << 20);
-  while (in) {
-    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
-    EVP_DigestUpdate(ctx.get(), chunk.data(), static_cast<std::size_t>(in.gcount()));
-  }
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int length = 0;
-  EVP_DigestFinal_ex(ctx.get(), digest, &length);
-  std::string hex;
-  char byte[3];
-  for (unsigned int i = 0; i < length; ++i) {
-    std::snprintf(byte, sizeof(byte), "%02x", digest[i]);
-    hex += byte;
-  }
-  return hex;
 }
 
 int upsample_factor(const Instance& self, const facelab_image& image) {
@@ -158,7 +136,7 @@ void destroy(void* instance) { delete static_cast<Instance*>(instance); }
 
 const char* model_id(void* instance) {
   auto* self = static_cast<Instance*>(instance);
-  if (self->model_sha256.empty()) self->model_sha256 = sha256_of(self->model_path);
+  if (self->model_sha256.empty()) self->model_sha256 = facelab::plugin_support::sha256_file(self->model_path);
   if (self->model_sha256.empty()) {
     fail(self->host, "cannot read " + self->model_path + " to hash it");
     return nullptr;

@@ -2,7 +2,6 @@
 // the landmark plugin ABI. Reads facelab.landmarks/1 JSON or the CSV of docs/plugins.md through the engine's
 // own reader, so it accepts exactly what `facelab_batch landmarks` writes. It looks results up by plate
 // frame number, which the host gives through set_frame (ABI 1.1).
-#include <openssl/evp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +18,7 @@
 
 #include "facelab/landmarks_file.h"
 #include "facelab/plugin/landmarks.h"
+#include "sha256.h"
 
 namespace {
 
@@ -34,27 +34,6 @@ struct Instance {
 int fail(const facelab_host_api* host, const std::string& message, int status = FACELAB_ERROR) {
   host->set_error(host->host, message.c_str());
   return status;
-}
-
-std::string sha256_of(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
-  EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr);
-  std::vector<char> chunk(1 << 16);
-  while (in) {
-    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
-    EVP_DigestUpdate(ctx.get(), chunk.data(), static_cast<std::size_t>(in.gcount()));
-  }
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int length = 0;
-  EVP_DigestFinal_ex(ctx.get(), digest, &length);
-  std::string hex;
-  char byte[3];
-  for (unsigned int i = 0; i < length; ++i) {
-    std::snprintf(byte, sizeof(byte), "%02x", digest[i]);
-    hex += byte;
-  }
-  return hex;
 }
 
 bool ends_with(const std::string& s, const std::string& tail) {
@@ -87,7 +66,7 @@ int create_for(const facelab_landmark_detector* descriptor, const facelab_host_a
                               "' reads " + descriptor->layout + " (" + std::to_string(points) + " points, " +
                               std::to_string(dims) + "D)");
     }
-    self->sha256 = sha256_of(self->path);
+    self->sha256 = facelab::plugin_support::sha256_file(self->path);
     *instance = self.release();
     return FACELAB_OK;
   } catch (const std::exception& e) {

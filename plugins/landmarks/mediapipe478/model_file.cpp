@@ -14,7 +14,7 @@ ModelFile read_model_file(const std::string& path) {
   ModelFile model{path, std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {}), {}};
   if (in.bad()) throw ModelError(path + ": cannot read the model file");
   if (model.bytes.empty()) throw ModelError(path + ": the model file is empty");
-  model.sha256 = sha256_hex(model.bytes.data(), model.bytes.size());
+  model.sha256 = plugin_support::sha256_hex(model.bytes.data(), model.bytes.size());
   return model;
 }
 

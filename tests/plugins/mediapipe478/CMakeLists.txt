@@ -5,7 +5,7 @@ target_link_libraries(mediapipe478_test_images PUBLIC facelab_io facelab_test_su
 target_compile_definitions(mediapipe478_test_images PRIVATE
   MEDIAPIPE478_REFERENCE_FACES="${CMAKE_CURRENT_SOURCE_DIR}/data/reference_faces.json")
 
-facelab_add_test(test_mediapipe478_geometry SOURCES test_geometry.cpp test_sha256.cpp LIBS mediapipe478_model
+facelab_add_test(test_mediapipe478_geometry SOURCES test_geometry.cpp LIBS mediapipe478_model
   LABELS unit)
 
 facelab_add_test(test_mediapipe478_models SOURCES test_models.cpp LIBS mediapipe478_model mediapipe478_test_images

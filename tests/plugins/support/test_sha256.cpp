@@ -5,7 +5,7 @@
 
 #include "sha256.h"
 
-namespace facelab::mediapipe478 {
+namespace facelab::plugin_support {
 namespace {
 
 std::string sha256_of(const std::string& text) { return sha256_hex(text.data(), text.size()); }
@@ -28,4 +28,4 @@ TEST(Mediapipe478Sha256, OfAMillionBytes) {
 }
 
 }  // namespace
-}  // namespace facelab::mediapipe478
+}  // namespace facelab::plugin_support

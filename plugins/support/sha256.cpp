@@ -2,8 +2,11 @@
 
 #include <array>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <vector>
 
-namespace facelab::mediapipe478 {
+namespace facelab::plugin_support {
 namespace {
 
 constexpr std::array<std::uint32_t, 64> kRound = {
@@ -70,4 +73,11 @@ std::string sha256_hex(const void* data, std::size_t size) {
   return hex;
 }
 
-}  // namespace facelab::mediapipe478
+std::string sha256_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return sha256_hex(bytes.data(), bytes.size());
+}
+
+}  // namespace facelab::plugin_support

@@ -1,0 +1,1 @@
+facelab_add_test(test_plugin_sha256 SOURCES test_sha256.cpp LIBS facelab_plugin_support LABELS unit)

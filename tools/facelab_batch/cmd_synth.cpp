@@ -16,17 +16,21 @@ namespace {
 constexpr const char* kHelp = R"(usage: facelab_batch synth --rig RIG --out DIR [options]
 
 Renders a synthetic performance of RIG with FaceLab's own renderer and writes a shot whose answer is known:
-  DIR/shot.json               facelab.shot/1: the plates (linear), the camera, one actor (identity unknown,
-                              hint box from frame 1)
+  DIR/shot.json               facelab.shot/1: the plates (linear), the camera, the actors (identity
+                              unknown, hint box from frame 1)
   DIR/plates/plate.####.exr   float32 linear RGB plates with sensor noise, frames numbered from 1
   DIR/gt.json                 facelab.solution/1 ground truth: per frame pose and weights; the actor's
                               identity, light and albedo
-  DIR/actor1.albedo.exr       the per-vertex albedo (docs/formats.md)
+  DIR/actor1.albedo.exr       the per-vertex albedo (docs/formats.md), one per actor
   DIR/clean/plate.####.exr    the plates before noise (with --keep-clean)
 
 The performance: sparse smooth expression curves, blinks every 2-5 s, speech-like jaw motion, smooth head
 motion; the actor: a random identity, skin-like albedo with darker lips and brows and a few makeup dots, a
 key/fill/ambient SH light. Everything follows from --seed.
+Several actors (--actors N) stand side by side, each with its own identity, albedo and performance, head
+centres spread evenly across the plate (two: at +-25% of its width), each 1.25x farther than the one before;
+they are rendered one by one and composited nearest first per pixel (a depth test between actors). With
+--cross they move across the plate and swap sides over the shot, the farther passing behind the nearer.
 
 options:
   --rig RIG              rig.json (facelab.rig/1)
@@ -38,6 +42,8 @@ options:
   --fov DEG              vertical field of view (default 30)
   --noise SIGMA          Gaussian sensor noise in linear units (default 0.005; 0 for none)
   --identity-modes N     identity modes drawn from N(0, stddev) (default: all the rig's; 0: its neutral)
+  --actors N             actors in the shot (default 1; at most 8), named actor1, actor2, ...
+  --cross                the actors swap sides over the shot
   --keep-clean           also write the plates before noise
 )";
 
@@ -62,8 +68,9 @@ double parse_number(const std::string& name, const std::string& text) {
 }  // namespace
 
 int run_synth(const std::vector<std::string>& args, const GlobalOptions& global) {
-  const Arguments a(args, {"rig", "out", "frames", "seed", "yaw-range", "size", "fov", "noise", "identity-modes"},
-                    {"keep-clean", "help"});
+  const Arguments a(args, {"rig", "out", "frames", "seed", "yaw-range", "size", "fov", "noise", "identity-modes",
+                     "actors"},
+                    {"keep-clean", "cross", "help"});
   if (a.flag("help")) {
     std::cout << kHelp;
     return kExitOk;
@@ -89,10 +96,13 @@ int run_synth(const std::vector<std::string>& args, const GlobalOptions& global)
   if (const auto v = a.value("noise")) options.noise_sigma = parse_number("noise", *v);
   options.identity_modes = a.int_or("identity-modes", -1);
   options.keep_clean = a.flag("keep-clean");
+  options.actors = a.int_or("actors", 1);
+  options.cross = a.flag("cross");
 
   compute::Context context(global.device);
   const SynthResult result = synthesise_shot(context, options);
-  std::cout << "wrote " << result.frames << " frames (" << options.width << "x" << options.height << ", "
+  std::cout << "wrote " << result.frames << " frames of " << options.actors << (options.actors == 1 ? " actor (" : " actors (")
+            << options.width << "x" << options.height << ", "
             << result.render_ms << " ms per frame to render on " << context.device().name << ")\n"
             << "  shot          " << result.shot.string() << "\n"
             << "  ground truth  " << result.ground_truth.string() << "\n"

@@ -21,7 +21,12 @@ struct SynthOptions {
   std::filesystem::path rig;     // rig.json
   std::filesystem::path out;     // the shot's folder (created)
   std::string name = "synthetic";
-  std::string actor = "actor1";
+  std::string actor = "actor1";  // the single actor's name; several actors are actor1, actor2, ...
+  // Actors side by side, each with its own identity, albedo and performance (drawn from the seed and its
+  // index; the first is the single actor's), head centres spread evenly across the plate (two: at ±25% of
+  // its width) and each farther than the one before (1.25× the distance), depth-tested against each other.
+  int actors = 1;
+  bool cross = false;            // actors move across the plate over the shot and swap sides
   int frames = 48;
   double fps = 24.0;
   std::uint64_t seed = 1;
@@ -36,17 +41,20 @@ struct SynthOptions {
 
 // What synthesise_shot wrote.
 struct SynthResult {
-  std::filesystem::path shot, ground_truth, albedo;
+  std::filesystem::path shot, ground_truth, albedo;  // albedo: the first actor's
+  std::vector<std::filesystem::path> albedos;        // every actor's, in the shot's order
   std::filesystem::path plates, clean_plates;  // sequence patterns; clean_plates empty without keep_clean
   int frames = 0;
   double render_ms = 0;  // mean per frame: rig evaluation, normals, rasterisation, shading, read back
 };
 
 // Renders and writes the shot: DIR/plates/plate.%04d.exr (frames from 1, float32 linear RGB), DIR/shot.json
-// (plates linear; the camera from fov_y_deg; one actor, identity "unknown", hint box around the projected
-// iBUG-68 landmarks of frame 1), DIR/gt.json (per frame pose, weights, status ok; the actor's identity,
-// shared light and albedo DIR/<actor>.albedo.exr). Logs one line per frame. Errors: a bad option is
-// Error(kUsage); the rig's and files' errors propagate.
+// (plates linear; the camera from fov_y_deg; the actors, identity "unknown", each with a hint box around
+// its projected iBUG-68 landmarks of frame 1), DIR/gt.json (per actor and frame pose, weights, status ok
+// (also where another actor hides it); the actor's identity, the shared light and its albedo
+// DIR/<actor>.albedo.exr). Each actor is rendered on its own and composited nearest first per pixel by
+// its visibility buffer's depth. Logs one line per frame. Errors: a bad option is Error(kUsage); the rig's
+// and files' errors propagate.
 SynthResult synthesise_shot(compute::Context& context, const SynthOptions& options);
 
 // The pieces, for tests and other generators. Each is deterministic in its seed.

@@ -18,9 +18,11 @@ struct TrackOptions {
   double landmark_weight = 1.0;
   double max_cost = 0.9;
   // Frames a track stays alive without a detection, its box moving on at its last velocity; a face that is
-  // gone longer starts a new track, which may still join its actor (relink_max_cost, on box IoU alone).
+  // gone longer, or comes back outside the gate, starts a new track, which may still join its actor: when
+  // its near end lies within relink_max_cost of where the actor's track across the gap predicts it (centre
+  // distance in box sizes + |log of the size ratio|).
   int max_missing = 8;
-  double relink_max_cost = 0.7;
+  double relink_max_cost = 1.0;
   // Tracks observed on fewer frames are false positives unless a hint names them.
   int min_track_frames = 3;
   // The IoU a detection on the hint's frame needs with the hint box to seed that actor.

@@ -160,7 +160,9 @@ class ActorLinks {
     return false;
   }
 
-  // 1 − IoU of the track's box and the actor's box at the ends that face each other across the gap.
+  // How far the track's near end lies from where the actor's track across the gap predicts it (constant
+  // velocity over the gap, either way in time): the centre distance in predicted box sizes plus the
+  // log of the size ratio.
   double relink_cost(int actor, int track) const {
     const Track& t = tracks_[track];
     double best = std::numeric_limits<double>::infinity();
@@ -169,9 +171,30 @@ class ActorLinks {
       const bool after = t.first_frame(file_) > o.last_frame;
       const Observation& near = after ? t.observations.front() : t.observations.back();
       const Observation& other = after ? o.observations.back() : o.observations.front();
-      best = std::min(best, 1 - iou(face(near).box, face(other).box));
+      const double gap = file_.frames[near.frame_index].frame - file_.frames[other.frame_index].frame;
+      const Box velocity = after ? o.velocity : start_velocity(o);
+      Box predicted = face(other).box;
+      for (int c = 0; c < 4; ++c) predicted[c] += gap * velocity[c];
+      const Box& seen = face(near).box;
+      const double size = std::sqrt(std::max(1e-9, (predicted[2] - predicted[0]) * (predicted[3] - predicted[1])));
+      const double seen_size = std::sqrt(std::max(1e-9, (seen[2] - seen[0]) * (seen[3] - seen[1])));
+      const double distance = std::hypot(0.5 * (seen[0] + seen[2] - predicted[0] - predicted[2]),
+                                         0.5 * (seen[1] + seen[3] - predicted[1] - predicted[3]));
+      best = std::min(best, distance / size + std::abs(std::log(seen_size / size)));
     }
     return best;
+  }
+
+  // The box velocity per frame over the track's first observations (up to three), as Track::velocity is
+  // at its end.
+  Box start_velocity(const Track& t) const {
+    Box v{};
+    if (t.observations.size() < 2) return v;
+    const Observation& first = t.observations.front();
+    const Observation& later = t.observations[std::min<std::size_t>(2, t.observations.size() - 1)];
+    const double frames = file_.frames[later.frame_index].frame - file_.frames[first.frame_index].frame;
+    for (int c = 0; c < 4; ++c) v[c] = (face(later).box[c] - face(first).box[c]) / frames;
+    return v;
   }
 
  private:

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
+#include <memory>
+#include <optional>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -297,6 +300,7 @@ void check_options(const SynthOptions& o) {
   if (!(o.face_height > 0 && o.face_height < 1.5)) throw usage("face_height must lie in (0, 1.5)");
   if (!(o.fps > 0)) throw usage("fps must be > 0");
   if (o.identity_modes < -1) throw usage("identity modes must be -1 (all) or a count (--identity-modes)");
+  if (o.actors < 1 || o.actors > 8) throw usage("synth renders 1 to 8 actors (--actors)");
 }
 
 // Plates of an earlier run with more frames would extend the sequence beyond shot.json's range.
@@ -333,6 +337,46 @@ std::array<double, 4> landmark_box(const RigEvaluation& evaluation, const std::v
           std::min(double(camera.height), y1 + my)};
 }
 
+// One actor of the shot: its performance and looks, its renderer and what the ground truth says of it.
+struct SynthActor {
+  std::string name;
+  Performance performance;
+  RigCoefficients coefficients;
+  std::vector<float> albedo;
+  std::unique_ptr<RigRenderer> renderer;
+  SolvedActor truth;
+  std::optional<ActorHint> hint;
+};
+
+// The single actor draws from the shot's seed, so that one-actor shots stay as they were; the others from
+// seeds of their own.
+std::uint64_t actor_seed(std::uint64_t seed, int index) {
+  return index == 0 ? seed : generator(seed, 0xac7000 + static_cast<std::uint64_t>(index))();
+}
+
+// Where actor `index` of `count` stands: its head centre's offset from the plate's centre, as a fraction of
+// the plate width, at the first and the last frame (the same without crossing).
+std::array<double, 2> actor_offsets(int index, int count, bool cross) {
+  const double start = (index + 0.5) / count - 0.5;
+  return {start, cross ? -start : start};
+}
+
+// Replaces the plate's pixels that `shaded` covers where it is nearer than what the plate holds already
+// (`depth`: camera-space z per plate pixel, infinity where only background).
+void composite_nearer(const ShadedImage& shaded, const VisibilityBuffer& visibility, Image& plate,
+                      std::vector<float>& depth) {
+  const PixelRegion& r = shaded.region;
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x) {
+      const long i = long(y - r.y0) * r.width() + (x - r.x0);
+      float& nearest = depth[std::size_t(y) * plate.width + x];
+      if (shaded.mask[i] == 0.0f || !(visibility.depth[i] < nearest)) continue;
+      nearest = visibility.depth[i];
+      float* p = plate.pixel(x, y);
+      for (int c = 0; c < 3; ++c) p[c] = shaded.rgb[3 * i + c];
+    }
+}
+
 }  // namespace
 
 SynthResult synthesise_shot(compute::Context& context, const SynthOptions& options) {
@@ -344,77 +388,99 @@ SynthResult synthesise_shot(compute::Context& context, const SynthOptions& optio
 
   const fs::path out = fs::absolute(options.out).lexically_normal();
   const Intrinsics camera = Intrinsics::from_fov_y(options.fov_y_deg, options.width, options.height);
-
-  PerformanceOptions motion;
-  motion.seed = options.seed;
-  motion.frames = options.frames;
-  motion.fps = options.fps;
-  motion.yaw_range_deg = options.yaw_range_deg;
-  motion.pitch_range_deg = std::min(options.yaw_range_deg, 8.0);
-  motion.roll_range_deg = std::min(options.yaw_range_deg, 4.0);
-  motion.rest_translation = framing_translation(rig, camera, options.face_height);
-  const Performance performance = generate_performance(rig.expression_names, motion);
-
-  auto rng = generator(options.seed, 0x1de);
-  std::normal_distribution<float> mode(0.0f, rig.identity_weight_stddev);
-  RigCoefficients coefficients;
-  coefficients.identity.resize(modes);
-  for (float& a : coefficients.identity) a = mode(rng);
-  const std::vector<float> albedo = skin_albedo(rig, options.seed);
   const ShLight light = key_fill_light(options.seed);
   const Image background = synthetic_background(options.width, options.height);
 
   SynthResult result;
   result.shot = out / "shot.json";
   result.ground_truth = out / "gt.json";
-  result.albedo = out / (options.actor + ".albedo.exr");
   result.plates = out / "plates" / "plate.%04d.exr";
   if (options.keep_clean) result.clean_plates = out / "clean" / "plate.%04d.exr";
   remove_sequence(out / "plates");
   remove_sequence(out / "clean");
 
-  SolvedActor truth;
-  truth.name = options.actor;
-  truth.rig = fs::absolute(rig.source).lexically_normal().lexically_relative(out).string();
-  truth.rig_hash = rig.content_hash;
-  truth.expressions = rig.expression_names;
-  truth.identity.assign(coefficients.identity.begin(), coefficients.identity.end());
-  truth.albedo = result.albedo.filename().string();
-  truth.light = Light(9);
-  for (int k = 0; k < 9; ++k)
-    for (int c = 0; c < 3; ++c) (*truth.light)[k][c] = light[k][c];
+  std::vector<SynthActor> actors(options.actors);
+  for (int k = 0; k < options.actors; ++k) {
+    SynthActor& actor = actors[k];
+    const std::uint64_t seed = actor_seed(options.seed, k);
+    actor.name = options.actors == 1 ? options.actor : "actor" + std::to_string(k + 1);
 
-  std::optional<ActorHint> hint;
+    PerformanceOptions motion;
+    motion.seed = seed;
+    motion.frames = options.frames;
+    motion.fps = options.fps;
+    motion.yaw_range_deg = options.yaw_range_deg;
+    motion.pitch_range_deg = std::min(options.yaw_range_deg, 8.0);
+    motion.roll_range_deg = std::min(options.yaw_range_deg, 4.0);
+    const std::array<double, 2> offsets = actor_offsets(k, options.actors, options.cross);
+    if (options.actors == 1) {
+      motion.rest_translation = framing_translation(rig, camera, options.face_height);
+    } else {
+      // Farther by 1.25× per actor: framed for a face that much smaller, then moved sideways at its depth.
+      motion.rest_translation = framing_translation(rig, camera, options.face_height / (1 + 0.25 * k));
+      motion.rest_translation[0] += offsets[0] * camera.width * motion.rest_translation[2] / camera.fx;
+    }
+    actor.performance = generate_performance(rig.expression_names, motion);
+    for (int i = 0; i < options.frames && offsets[1] != offsets[0]; ++i) {
+      const double s = options.frames > 1 ? smoothstep(double(i) / (options.frames - 1)) : 0.0;
+      Pose& pose = actor.performance.frames[i].pose;
+      pose.translation[0] += s * (offsets[1] - offsets[0]) * camera.width * motion.rest_translation[2] / camera.fx;
+    }
+
+    auto rng = generator(seed, 0x1de);
+    std::normal_distribution<float> mode(0.0f, rig.identity_weight_stddev);
+    actor.coefficients.identity.resize(modes);
+    for (float& a : actor.coefficients.identity) a = mode(rng);
+    actor.albedo = skin_albedo(rig, seed);
+    actor.renderer = std::make_unique<RigRenderer>(context, rig, modes, actor.albedo);
+
+    const fs::path albedo = out / (actor.name + ".albedo.exr");
+    result.albedos.push_back(albedo);
+    SolvedActor& truth = actor.truth;
+    truth.name = actor.name;
+    truth.rig = fs::absolute(rig.source).lexically_normal().lexically_relative(out).string();
+    truth.rig_hash = rig.content_hash;
+    truth.expressions = rig.expression_names;
+    truth.identity.assign(actor.coefficients.identity.begin(), actor.coefficients.identity.end());
+    truth.albedo = albedo.filename().string();
+    truth.light = Light(9);
+    for (int band = 0; band < 9; ++band)
+      for (int c = 0; c < 3; ++c) (*truth.light)[band][c] = light[band][c];
+  }
+  result.albedo = result.albedos.front();
+
   const auto ibug = rig.landmarks.find("ibug68");
-  RigRenderer renderer(context, rig, modes, albedo);
   double total_ms = 0;
   for (int i = 0; i < options.frames; ++i) {
     const int frame = i + 1;
-    const PerformanceFrame& p = performance.frames[i];
-    coefficients.expressions = p.weights;
-    const auto start = std::chrono::steady_clock::now();
-    renderer.render(coefficients, p.pose, camera, light);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    total_ms += ms;
-    if (i == 0 && ibug != rig.landmarks.end()) hint = ActorHint{frame, landmark_box(renderer.evaluation(), ibug->second, camera)};
-
     Image plate = background;
-    composite(renderer.shaded(), plate);
+    std::vector<float> depth(std::size_t(options.width) * options.height, std::numeric_limits<float>::infinity());
+    std::string yaws;
+    for (SynthActor& actor : actors) {
+      const PerformanceFrame& p = actor.performance.frames[i];
+      actor.coefficients.expressions = p.weights;
+      const auto start = std::chrono::steady_clock::now();
+      actor.renderer->render(actor.coefficients, p.pose, camera, light);
+      total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      if (i == 0 && ibug != rig.landmarks.end())
+        actor.hint = ActorHint{frame, landmark_box(actor.renderer->evaluation(), ibug->second, camera)};
+      composite_nearer(actor.renderer->shaded(), actor.renderer->visibility(), plate, depth);
+
+      SolvedFrame solved;
+      solved.frame = frame;
+      solved.pose = p.pose;
+      solved.weights.assign(p.weights.begin(), p.weights.end());
+      actor.truth.frames.push_back(solved);
+      yaws += (yaws.empty() ? "" : "/") + std::to_string(std::lround(p.yaw_deg));
+    }
     if (options.keep_clean) write_image(frame_path(out / "clean", frame), plate);
     add_sensor_noise(plate, options.noise_sigma, options.seed, frame);
     write_image(frame_path(out / "plates", frame), plate);
-
-    SolvedFrame solved;
-    solved.frame = frame;
-    solved.pose = p.pose;
-    solved.weights.assign(p.weights.begin(), p.weights.end());
-    truth.frames.push_back(solved);
-    log::info("synth: frame ", frame, "/", options.frames, "  yaw ", std::lround(p.yaw_deg), "°  render ", ms, " ms");
+    log::info("synth: frame ", frame, "/", options.frames, "  yaw ", yaws, "°  render ",
+              total_ms / (i + 1), " ms/frame");
   }
   result.frames = options.frames;
   result.render_ms = total_ms / options.frames;
-
-  write_vertex_albedo(result.albedo, albedo);
 
   Shot shot;
   shot.name = options.name;
@@ -425,18 +491,20 @@ SynthResult synthesise_shot(compute::Context& context, const SynthOptions& optio
   shot.fps = std::floor(options.fps) == options.fps ? std::array<long, 2>{long(options.fps), 1}
                                                     : std::array<long, 2>{std::lround(options.fps * 1000), 1000};
   shot.camera = camera;
-  ActorSpec actor;
-  actor.name = options.actor;
-  actor.rig = fs::absolute(rig.source).lexically_normal();
-  actor.identity = "unknown";
-  actor.hint = hint;
-  shot.actors.push_back(actor);
-  write_shot(result.shot, shot);
-
   Solution gt;
   gt.shot = "shot.json";
   gt.camera = camera;
-  gt.actors.push_back(truth);
+  for (std::size_t k = 0; k < actors.size(); ++k) {
+    write_vertex_albedo(result.albedos[k], actors[k].albedo);
+    ActorSpec spec;
+    spec.name = actors[k].name;
+    spec.rig = fs::absolute(rig.source).lexically_normal();
+    spec.identity = "unknown";
+    spec.hint = actors[k].hint;
+    shot.actors.push_back(spec);
+    gt.actors.push_back(std::move(actors[k].truth));
+  }
+  write_shot(result.shot, shot);
   write_solution(result.ground_truth, gt);
   return result;
 }

@@ -9,6 +9,7 @@ find_package(OpenImageIO REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(Threads REQUIRED)
 find_package(embree 3 REQUIRED)          # Embree 3.13 (Debian has no Embree 4): vertex visibility
+find_package(Ceres REQUIRED)             # static on Debian ("Could NOT find METIS" is harmless): landmark init
 if(FACELAB_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

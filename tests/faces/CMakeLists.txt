@@ -26,3 +26,6 @@ target_compile_definitions(test_faces_plugin_host PRIVATE FACELAB_TEST_PLUGINS="
 add_dependencies(test_faces_plugin_host ${_test_plugin_targets})
 
 facelab_add_test(test_faces_landmarks_file SOURCES test_landmarks_file.cpp LIBS facelab_faces LABELS unit)
+
+facelab_add_test(test_faces_landmark_init SOURCES test_landmark_init.cpp
+  LIBS facelab_landmark_init facelab_render facelab_rig LABELS rig integration)

@@ -3,3 +3,10 @@ add_library(facelab_faces STATIC plugin_host.cpp host_callbacks.cpp landmark_det
 target_link_libraries(facelab_faces PUBLIC facelab_core PRIVATE ${CMAKE_DL_LIBS})
 # The last place find_data_file looks: the source tree's data/, so that a build tree runs without installing.
 target_compile_definitions(facelab_faces PRIVATE FACELAB_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+# Landmark initialisation (DESIGN.md §2): PnP first guess (OpenCV calib3d), then Ceres on visible landmarks.
+find_package(OpenCV REQUIRED COMPONENTS calib3d)
+add_library(facelab_landmark_init STATIC landmark_init.cpp)
+target_link_libraries(facelab_landmark_init PUBLIC facelab_io facelab_rig
+  PRIVATE facelab_render Ceres::ceres opencv_calib3d)
+target_include_directories(facelab_landmark_init PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,1 @@
+facelab_add_bench(bench_landmark_init SOURCES bench_landmark_init.cpp LIBS facelab_landmark_init facelab_render facelab_rig)

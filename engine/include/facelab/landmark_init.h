@@ -1,0 +1,134 @@
+// Landmark initialisation (DESIGN.md §2): head pose, expression weights and, for an unknown actor, a shared
+// identity from one actor's 2D landmarks, by PnP on rigid landmarks and then Ceres on the visible ones.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "facelab/camera.h"
+#include "facelab/solution.h"
+
+namespace facelab {
+
+struct Rig;
+struct LandmarkEmbedding;
+
+// Where one landmark of a layout lies on the rig: a surface point, Σ barycentrics[i] · X(vertices[i]) (a
+// vertex is the case (v, v, v) with (1, 0, 0)), or a slot of a contour: the candidate vertices
+// rig.contours[contour][slot] ∪ rig.contours[contour + "_forward"][slot] along which the visible outline
+// slides; a solve uses the visible candidate nearest the observed point (an ICP step per visibility round).
+struct LandmarkAnchor {
+  std::array<int, 3> vertices{0, 0, 0};
+  std::array<double, 3> barycentrics{1, 0, 0};
+  int triangle = -1;          // the rig triangle of the surface point; -1 for a vertex or a contour slot
+  std::string contour;        // non-empty: a contour slot, `vertices` unused
+  int slot = 0;
+
+  static LandmarkAnchor vertex(int id) { return {{id, id, id}, {1, 0, 0}, -1, {}, 0}; }
+};
+
+// The rig side of a landmark layout: one anchor per point, and the points that move rigidly with the head
+// (the PnP first guess uses those).
+struct LandmarkCorrespondence {
+  std::string layout;  // "ibug68", ...
+  std::vector<LandmarkAnchor> anchors;
+  std::vector<int> rigid;
+
+  // Every point at the vertex rig.landmarks[set] names; for "ibug68" the rigid subset is upstream's
+  // [0, 36, 39, 42, 45, 16, 28, 31, 35]. Error(kValidation) naming the rig when the set is absent.
+  static LandmarkCorrespondence from_vertex_set(const Rig& rig, const std::string& set);
+  // The points of a calibrated embedding (landmark_embedding.h), with the same rigid subset for ibug68.
+  static LandmarkCorrespondence from_embedding(const LandmarkEmbedding& embedding);
+};
+
+// One actor's landmarks on one frame, in continuous pixel coordinates (DESIGN.md §4). No points (or none
+// with confidence) means no face on that frame.
+struct LandmarkObservation {
+  int frame = 0;
+  std::vector<float> points;      // point_count × 2 (u, v); a point with confidence 0 is ignored
+  std::vector<float> confidence;  // point_count, in [0, 1]
+};
+
+struct LandmarkInitOptions {
+  bool solve_identity = true;      // an unknown actor; false keeps the given identity (set_identity)
+  int identity_modes = -1;         // -1: the rig's solver_modes
+  double min_confidence = 0.3;     // points below it are not used
+  double huber_px = 2.0;           // robust loss on the reprojection residual, in px
+  double sparsity = 2.0;           // λ of the (smoothed) L1 term on the weights, px² per unit weight
+  double sparsity_smoothing = 0.02;  // ε of the smooth L1 √(w² + ε²) − ε
+  double mouth_close_penalty = 100.0;  // px per unit of mouthClose above jawOpen
+  double identity_prior = 1.0;     // scale of ½‖α‖²/σ², in px²
+  int max_keyframes = 4;           // keyframes solved jointly for the identity (evenly spread)
+  int visibility_rounds = 3;       // keyframe solves, visibility re-evaluated before each
+  int keyframe_iterations = 100;
+  int frame_iterations = 10;       // the per-frame init from the previous frame
+};
+
+// What the init found on one frame.
+struct LandmarkFrameInit {
+  int frame = 0;
+  FrameStatus status = FrameStatus::kNoFace;
+  Pose pose;
+  std::vector<double> weights;     // one per rig expression
+  double reprojection_error_px = 0;  // RMS over the points used
+  int landmarks_used = 0;          // confident and visible points
+  std::vector<int> used;           // their indices, increasing
+};
+
+struct LandmarkInitResult {
+  std::vector<double> identity;    // identity_modes weights (zeros when not solved and not given)
+  std::vector<int> keyframes;      // indices into the observations
+  std::vector<LandmarkFrameInit> frames;  // one per observation, in order
+};
+
+// Solves one actor. Holds the landmark basis (neutral, identity and expression deltas at the anchors) and a
+// visibility BVH of the rig, so build it once per (rig, camera, layout) and reuse it over frames.
+class LandmarkInitializer {
+ public:
+  // Error(kUsage) when an anchor names a vertex, triangle or contour the rig does not have, or the options
+  // ask for more identity modes than it has.
+  LandmarkInitializer(const Rig& rig, const Intrinsics& camera, LandmarkCorrespondence correspondence,
+                      LandmarkInitOptions options = {});
+  ~LandmarkInitializer();
+  LandmarkInitializer(LandmarkInitializer&&) noexcept;
+  LandmarkInitializer& operator=(LandmarkInitializer&&) noexcept;
+
+  // The whole init: keyframes jointly (identity too when solve_identity), then every other frame from its
+  // neighbour's result with the identity fixed. A frame without landmarks gets kNoFace and the rest go on.
+  // Error(kUsage) when an observation's point count is not the layout's.
+  LandmarkInitResult run(const std::vector<LandmarkObservation>& frames);
+
+  // The pieces, for tests and benchmarks.
+
+  // The first guess: pose of the neutral by PnP from the confident rigid points (all confident points
+  // when fewer than 6 rigid ones are). kFailed status when fewer than 6 points are confident.
+  LandmarkFrameInit first_guess(const LandmarkObservation& frame) const;
+  // Ceres on the keyframes from their first guesses: poses, weights, and the shared identity.
+  std::vector<LandmarkFrameInit> solve_keyframes(const std::vector<LandmarkObservation>& keyframes);
+  // A few iterations of pose + weights from `start` (identity fixed, visibility at `start`).
+  LandmarkFrameInit track(const LandmarkObservation& frame, const LandmarkFrameInit& start);
+
+  const std::vector<double>& identity() const;
+  void set_identity(std::vector<double> identity);  // a known actor; shorter means the rest are 0
+
+  // The landmark positions in camera space and in pixels for a pose and weights at the current identity
+  // (contour slots at their first candidate): what the residuals compare against the observations.
+  std::vector<std::array<double, 2>> project(const Pose& pose, const std::vector<double>& weights) const;
+  // Which points the camera sees at a pose and weights (Embree, DESIGN.md §5), 1 per point.
+  std::vector<std::uint8_t> visible(const Pose& pose, const std::vector<double>& weights) const;
+
+  // For derivative checks: the residuals a keyframe solve of `frame` evaluates at (estimate, identity),
+  // with the points and contour slots chosen at `estimate`, without the robust loss, and their Jacobian
+  // (row-major; columns: pose 6, then the weights, then the identity modes).
+  std::vector<double> residuals(const LandmarkObservation& frame, const LandmarkFrameInit& estimate,
+                                const std::vector<double>& identity, std::vector<double>* jacobian) const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace facelab

@@ -1,0 +1,326 @@
+// Landmark init on the ICT rig from landmarks whose answer is known: projections of the iBUG-68 vertices of
+// a random actor (identity, sparse expression, pose) made here, with 0.3 px of noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include "facelab/error.h"
+#include "facelab/landmark_init.h"
+#include "facelab/rig.h"
+#include "facelab/rig_eval.h"
+#include "facelab/synth.h"
+#include "support/test_support.h"
+
+namespace facelab {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kNoisePx = 0.3;
+
+const Rig& rig() {
+  static const Rig r = [] {
+    RigLoadOptions options;
+    options.identity_modes = 50;
+    return load_rig(test::ict_rig_path(), options);
+  }();
+  return r;
+}
+
+Intrinsics camera() { return Intrinsics::from_fov_y(30, 640, 480); }
+
+struct Truth {
+  Pose pose;
+  std::vector<double> weights;
+};
+
+// A sparse expression (four shapes, mouthClose never above jawOpen) at yaw `yaw_deg`, pitch 5°, framed as
+// synthetic shots frame the neutral.
+Truth random_truth(std::mt19937& random, double yaw_deg) {
+  Truth truth;
+  truth.weights.assign(rig().expression_count(), 0.0);
+  std::uniform_int_distribution<int> shape(0, rig().expression_count() - 1);
+  std::uniform_real_distribution<double> amount(0.1, 0.6);
+  for (int i = 0; i < 4; ++i) truth.weights[shape(random)] = amount(random);
+  const int close = rig().expression_index("mouthClose"), open = rig().expression_index("jawOpen");
+  truth.weights[close] = std::min(truth.weights[close], truth.weights[open]);
+  truth.pose.rotation = {5 * kPi / 180, yaw_deg * kPi / 180, 0};
+  truth.pose.translation = framing_translation(rig(), camera(), 0.35);
+  return truth;
+}
+
+std::vector<double> random_identity(std::mt19937& random) {
+  std::normal_distribution<double> normal(0, rig().identity_weight_stddev);
+  std::vector<double> identity(50);
+  for (double& a : identity) a = normal(random);
+  return identity;
+}
+
+LandmarkObservation observe(const Truth& truth, const std::vector<double>& identity, int frame,
+                            std::mt19937& random) {
+  RigCoefficients coefficients;
+  coefficients.expressions.assign(truth.weights.begin(), truth.weights.end());
+  coefficients.identity.assign(identity.begin(), identity.end());
+  const RigEvaluation gt =
+      evaluate_rig_twin(rig(), 50, coefficients, truth.pose, camera(), rig().landmarks.at("ibug68"));
+  std::normal_distribution<float> noise(0, kNoisePx);
+  LandmarkObservation observation;
+  observation.frame = frame;
+  for (float p : gt.pixels) observation.points.push_back(p + noise(random));
+  observation.confidence.assign(68, 1.0f);
+  return observation;
+}
+
+double rotation_error_deg(const Pose& a, const Pose& b) {
+  const Mat3 ra = a.matrix(), rb = b.matrix();
+  double trace = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) trace += ra[i][j] * rb[i][j];
+  return std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / kPi;
+}
+
+double translation_error(const Pose& a, const Pose& b) {
+  return std::hypot(a.translation[0] - b.translation[0], a.translation[1] - b.translation[1],
+                    a.translation[2] - b.translation[2]);
+}
+
+LandmarkInitializer initializer(LandmarkInitOptions options = {}) {
+  return LandmarkInitializer(rig(), camera(), LandmarkCorrespondence::from_vertex_set(rig(), "ibug68"), options);
+}
+
+// The landmarks' centre in camera space and their RMS distance from it, at the neutral expression: what
+// a landmark solve sees of the actor's position and size.
+struct FaceExtent {
+  Vec3 centre{0, 0, 0};
+  double size = 0;
+};
+
+FaceExtent face_extent(const Pose& pose, const std::vector<double>& identity) {
+  RigCoefficients coefficients;
+  coefficients.identity.assign(identity.begin(), identity.end());
+  const RigEvaluation eval = evaluate_rig_twin(rig(), 50, coefficients, pose, camera(), rig().landmarks.at("ibug68"));
+  FaceExtent extent;
+  const std::size_t n = eval.camera_positions.size() / 3;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) extent.centre[c] += eval.camera_positions[3 * i + c] / n;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) extent.size += std::pow(eval.camera_positions[3 * i + c] - extent.centre[c], 2) / n;
+  extent.size = std::sqrt(extent.size);
+  return extent;
+}
+
+enum class Actor { kKnown, kUnknown };
+
+// Three frames of one actor around `yaw_deg`, solved without a given pose. A known actor's identity is
+// given; an unknown one's is solved, and then its size and distance trade off exactly (a face s times
+// larger at s times the distance projects the same), so its position is compared after scaling by the
+// size ratio, and the raw depth error only printed: the identity prior alone pins the size.
+void expect_recovered(double yaw_deg, Actor actor) {
+  std::mt19937 random(static_cast<unsigned>(7 + yaw_deg));
+  const std::vector<double> identity = random_identity(random);
+  std::vector<Truth> truths;
+  std::vector<LandmarkObservation> frames;
+  for (int f = 0; f < 3; ++f) {
+    truths.push_back(random_truth(random, yaw_deg + 5.0 * (f - 1)));
+    frames.push_back(observe(truths.back(), identity, f + 1, random));
+  }
+  LandmarkInitOptions options;
+  options.solve_identity = actor == Actor::kUnknown;
+  LandmarkInitializer init = initializer(options);
+  if (actor == Actor::kKnown) init.set_identity(identity);
+  const LandmarkInitResult result = init.run(frames);
+  ASSERT_EQ(result.frames.size(), 3u);
+  for (int f = 0; f < 3; ++f) {
+    const LandmarkFrameInit& solved = result.frames[f];
+    ASSERT_EQ(solved.status, FrameStatus::kOk) << "frame " << f + 1;
+    const double rotation = rotation_error_deg(solved.pose, truths[f].pose);
+    const FaceExtent truth = face_extent(truths[f].pose, identity);
+    const FaceExtent estimate = face_extent(solved.pose, result.identity);
+    const double scale = truth.size / estimate.size;
+    double position = 0;
+    for (int c = 0; c < 3; ++c) position += std::pow(estimate.centre[c] * scale - truth.centre[c], 2);
+    position = std::sqrt(position);
+    const double translation = translation_error(solved.pose, truths[f].pose);
+    std::cout << "yaw " << yaw_deg << " frame " << f + 1 << ": rotation error " << rotation << " deg, translation "
+              << translation << " cm (depth " << solved.pose.translation[2] - truths[f].pose.translation[2]
+              << " at " << truths[f].pose.translation[2] << "), size ratio " << 1 / scale
+              << ", face centre after scaling " << position << " cm, reprojection " << solved.reprojection_error_px
+              << " px over " << solved.landmarks_used << " landmarks\n";
+    EXPECT_LE(rotation, 3.0) << "frame " << f + 1;
+    EXPECT_LE(actor == Actor::kKnown ? translation : position, 1.0) << "frame " << f + 1;
+    EXPECT_LE(solved.reprojection_error_px, 1.5) << "frame " << f + 1;
+  }
+}
+
+TEST(LandmarkInit, RecoversAKnownActorsPoseFromAFrontalStartWithoutAGivenPose) {
+  expect_recovered(0, Actor::kKnown);
+}
+
+TEST(LandmarkInit, RecoversAKnownActorsPoseFromASixtyDegreeProfileStartWithoutAGivenPose) {
+  expect_recovered(60, Actor::kKnown);
+}
+
+TEST(LandmarkInit, RecoversAnUnknownActorsPoseUpToItsSizeFromAFrontalStart) {
+  expect_recovered(0, Actor::kUnknown);
+}
+
+TEST(LandmarkInit, RecoversAnUnknownActorsPoseUpToItsSizeFromASixtyDegreeProfileStart) {
+  expect_recovered(60, Actor::kUnknown);
+}
+
+TEST(LandmarkInit, FirstGuessFromTheRigidPointsIsNearTheTruth) {
+  std::mt19937 random(3);
+  const Truth truth = random_truth(random, 60);
+  const LandmarkFrameInit guess = initializer().first_guess(observe(truth, random_identity(random), 1, random));
+  ASSERT_EQ(guess.status, FrameStatus::kOk);
+  std::cout << "PnP on the neutral: rotation error " << rotation_error_deg(guess.pose, truth.pose) << " deg\n";
+  // The neutral is not the actor and the expression is unknown: near enough for Ceres to start from.
+  EXPECT_LE(rotation_error_deg(guess.pose, truth.pose), 10.0);
+  EXPECT_LE(translation_error(guess.pose, truth.pose), 5.0);
+}
+
+TEST(LandmarkInit, ExcludesTheLandmarksHiddenOnAProfile) {
+  std::mt19937 random(11);
+  const std::vector<double> identity = random_identity(random);
+  const Truth truth = random_truth(random, 60);
+  LandmarkInitOptions options;
+  options.solve_identity = false;
+  LandmarkInitializer init = initializer(options);
+  init.set_identity(identity);
+  // The observations keep the hidden points where they project (as a detector guesses them), confident.
+  const LandmarkFrameInit solved = init.solve_keyframes({observe(truth, identity, 1, random)})[0];
+  ASSERT_EQ(solved.status, FrameStatus::kOk);
+
+  const std::vector<std::uint8_t> seen = init.visible(truth.pose, truth.weights);
+  int hidden = 0, disagree = 0, hidden_jaw_used = 0;
+  for (int point = 0; point < 68; ++point) {
+    const bool used = std::count(solved.used.begin(), solved.used.end(), point) > 0;
+    hidden += !seen[point];
+    hidden_jaw_used += point <= 16 && used && !seen[point];
+    if (used != static_cast<bool>(seen[point])) {
+      ++disagree;
+      std::cout << "point " << point << (used ? " used, hidden at the truth\n" : " unused, visible at the truth\n");
+    }
+  }
+  std::cout << "60 deg profile: " << hidden << " of 68 landmarks hidden at the truth, " << solved.landmarks_used
+            << " used, " << disagree << " disagreeing\n";
+  EXPECT_GE(hidden, 8);  // the far jaw at least
+  EXPECT_EQ(hidden_jaw_used, 0);
+  // The estimate is not exactly the truth: points grazing the silhouette (brow, nose, lid, lip) may go
+  // either way.
+  EXPECT_LE(disagree, 3);
+  EXPECT_NEAR(solved.landmarks_used, 68 - hidden, 2);
+}
+
+TEST(LandmarkInit, FrameWithoutLandmarksIsNoFaceAndTheOthersStillSolve) {
+  std::mt19937 random(5);
+  const std::vector<double> identity = random_identity(random);
+  std::vector<Truth> truths = {random_truth(random, 10), random_truth(random, 12), random_truth(random, 14)};
+  std::vector<LandmarkObservation> frames;
+  for (int f = 0; f < 3; ++f) frames.push_back(observe(truths[f], identity, f + 1, random));
+  frames[1].points.clear();
+  frames[1].confidence.clear();
+  const LandmarkInitResult result = initializer().run(frames);
+  EXPECT_EQ(result.frames[1].status, FrameStatus::kNoFace);
+  for (int f : {0, 2}) {
+    ASSERT_EQ(result.frames[f].status, FrameStatus::kOk);
+    EXPECT_LE(rotation_error_deg(result.frames[f].pose, truths[f].pose), 3.0);
+  }
+}
+
+TEST(LandmarkInit, PointsWithoutConfidenceAreNotUsed) {
+  std::mt19937 random(9);
+  LandmarkObservation frame = observe(random_truth(random, 0), random_identity(random), 1, random);
+  for (int point = 48; point < 68; ++point) frame.confidence[point] = 0.1f;  // the mouth
+  const LandmarkFrameInit solved = initializer().solve_keyframes({frame})[0];
+  ASSERT_EQ(solved.status, FrameStatus::kOk);
+  EXPECT_EQ(solved.landmarks_used, 48);
+  EXPECT_TRUE(std::all_of(solved.used.begin(), solved.used.end(), [](int p) { return p < 48; }));
+}
+
+TEST(LandmarkInit, WrongPointCountIsAUsageErrorNamingTheFrame) {
+  LandmarkObservation frame;
+  frame.frame = 17;
+  frame.points.assign(2 * 67, 100.0f);
+  frame.confidence.assign(67, 1.0f);
+  const Error error = test::capture_error([&] { initializer().run({frame}); });
+  EXPECT_EQ(error.kind(), ErrorKind::kUsage);
+  EXPECT_EQ(error.frame_number(), 17);
+}
+
+// Central differences of the solver's full residual vector (reprojection, sparsity, mouthClose ≤ jawOpen,
+// identity prior) against its Jacobian; the largest difference relative to the column's scale.
+double jacobian_disagreement(const LandmarkInitializer& init, const LandmarkObservation& frame,
+                             const LandmarkFrameInit& at, const std::vector<double>& identity,
+                             const std::vector<double>& jacobian) {
+  const std::size_t rows = init.residuals(frame, at, identity, nullptr).size();
+  const std::size_t columns = 6 + at.weights.size() + identity.size();
+  double worst = 0;
+  for (std::size_t c = 0; c < columns; ++c) {
+    const double h = c < 6 ? 1e-6 : 1e-5;
+    std::vector<double> r[2];
+    for (int side = 0; side < 2; ++side) {
+      LandmarkFrameInit moved = at;
+      std::vector<double> alpha = identity;
+      const double step = side ? h : -h;
+      if (c < 3) moved.pose.rotation[c] += step;
+      else if (c < 6) moved.pose.translation[c - 3] += step;
+      else if (c < 6 + at.weights.size()) moved.weights[c - 6] += step;
+      else alpha[c - 6 - at.weights.size()] += step;
+      r[side] = init.residuals(frame, moved, alpha, nullptr);
+      if (r[side].size() != rows) return INFINITY;  // a point changed visibility: no derivative there
+    }
+    double scale = 1e-3, error = 0;
+    for (std::size_t i = 0; i < rows; ++i) {
+      const double numeric = (r[1][i] - r[0][i]) / (2 * h);
+      scale = std::max(scale, std::abs(numeric));
+      error = std::max(error, std::abs(numeric - jacobian[i * columns + c]));
+    }
+    worst = std::max(worst, error / scale);
+  }
+  return worst;
+}
+
+class LandmarkInitJacobian : public testing::Test {
+ protected:
+  void SetUp() override {
+    std::mt19937 random(13);
+    identity_ = random_identity(random);
+    const Truth truth = random_truth(random, 30);
+    frame_ = observe(truth, identity_, 1, random);
+    // Away from the optimum, from the bounds and from the mouthClose = jawOpen kink.
+    at_.pose = truth.pose;
+    at_.pose.rotation[1] += 0.05;
+    at_.pose.translation[0] += 0.5;
+    at_.weights.assign(rig().expression_count(), 0.0);
+    std::uniform_real_distribution<double> weight(0.05, 0.9);
+    for (double& w : at_.weights) w = weight(random);
+    at_.weights[rig().expression_index("mouthClose")] = at_.weights[rig().expression_index("jawOpen")] + 0.03;
+    for (double& a : identity_) a *= 0.9;
+    residuals_ = init_.residuals(frame_, at_, identity_, &jacobian_);
+  }
+
+  LandmarkInitializer init_ = initializer();
+  std::vector<double> identity_;
+  LandmarkObservation frame_;
+  LandmarkFrameInit at_;
+  std::vector<double> residuals_, jacobian_;
+};
+
+TEST_F(LandmarkInitJacobian, MatchesFiniteDifferencesOfTheFullResidual) {
+  ASSERT_EQ(jacobian_.size(), residuals_.size() * (6 + 53 + 50));
+  const double disagreement = jacobian_disagreement(init_, frame_, at_, identity_, jacobian_);
+  std::cout << "largest Jacobian difference relative to its column: " << disagreement << "\n";
+  EXPECT_LE(disagreement, 1e-5);
+}
+
+TEST_F(LandmarkInitJacobian, ACheckOfAWrongJacobianFails) {
+  // The mistake of forgetting the depth term of the perspective division: the t_z column dropped.
+  std::vector<double> wrong = jacobian_;
+  for (std::size_t row = 0; row < residuals_.size(); ++row) wrong[row * (6 + 53 + 50) + 5] = 0;
+  EXPECT_GT(jacobian_disagreement(init_, frame_, at_, identity_, wrong), 1e-2);
+}
+
+}  // namespace
+}  // namespace facelab

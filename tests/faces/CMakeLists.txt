@@ -27,5 +27,12 @@ add_dependencies(test_faces_plugin_host ${_test_plugin_targets})
 
 facelab_add_test(test_faces_landmarks_file SOURCES test_landmarks_file.cpp LIBS facelab_faces LABELS unit)
 
+facelab_add_test(test_faces_tracks SOURCES test_tracks.cpp LIBS facelab_tracks LABELS unit)
+facelab_add_test(test_faces_tracks_synth SOURCES test_tracks_synth.cpp LIBS facelab_tracks facelab_render
+  LABELS rig integration)
+target_compile_definitions(test_faces_tracks_synth PRIVATE
+  FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins")
+add_dependencies(test_faces_tracks_synth mediapipe478)
+
 facelab_add_test(test_faces_landmark_init SOURCES test_landmark_init.cpp
   LIBS facelab_landmark_init facelab_render facelab_rig LABELS rig integration)

@@ -16,6 +16,7 @@
 #include "facelab/plates.h"
 #include "facelab/plugin_host.h"
 #include "facelab/shot.h"
+#include "facelab/tracks.h"
 
 namespace facelab::cli {
 
@@ -25,11 +26,14 @@ namespace {
 constexpr const char* kHelp = R"(usage: facelab_batch landmarks SHOT|PLATE --plugin NAME --out DIR [options]
 
 Runs a landmark plugin on every frame: detects the faces, predicts each face's landmarks (from the previous
-frame's points where the face was there before: tracking mode), and writes DIR/landmarks.json
-(facelab.landmarks/1, which the 'file' plugin reads back) and DIR/overlays/frame.NNNN.png with the boxes,
-points and face numbers. PLATE is an image, an image sequence (plate.%04d.png) or a movie.
-Faces are numbered per frame from left to right; linking them into actor tracks over the shot is a later
-step, so 'track' is that number and 'actor' is null.
+frame's points where the face was there before: tracking mode), links the faces into one track per actor
+over the frames, and writes DIR/landmarks.json (facelab.landmarks/1, which the 'file' plugin reads back)
+and DIR/overlays/frame.NNNN.png with the boxes, points and actor names. PLATE is an image, an image
+sequence (plate.%04d.png) or a movie.
+Actors: a SHOT's actors, each found from its hint box (on any frame) or, without one, from left to right on
+the first frame where all are seen; for a PLATE, face1, face2, ... from left to right. Each face's 'track'
+is the id of its unbroken track, 'actor' the actor it belongs to (null for a face no actor took). Frames
+where an actor has no face are listed per actor, for the solve to mark no_face.
 
   --plugin NAME     the landmark plugin (see 'facelab_batch plugins'); default for a SHOT: the plugin
                     its first actor's 'landmarks' names
@@ -42,7 +46,8 @@ step, so 'track' is that number and 'actor' is null.
   --no-overlays     write landmarks.json only
 )";
 
-// How far a face may move between frames and still count as "still there" for tracking mode.
+// How far a face may move between frames and still count as "still there" for the detector's tracking mode
+// (the actors' tracks are linked afterwards, over the whole shot).
 constexpr double kTrackingMinIou = 0.3;
 
 double iou(const std::array<double, 4>& a, const std::array<double, 4>& b) {
@@ -53,7 +58,7 @@ double iou(const std::array<double, 4>& a, const std::array<double, 4>& b) {
   return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter);
 }
 
-// The faces of one frame, numbered left to right; tracking mode where a face of `previous` overlaps.
+// The faces of one frame, left to right; tracking mode where a face of `previous` overlaps.
 std::vector<FaceLandmarks> faces_of_frame(LandmarkDetector& detector, const RgbImageView& image,
                                           const std::vector<FaceLandmarks>& previous) {
   std::vector<FaceBox> boxes = detector.detect(image);
@@ -78,7 +83,6 @@ std::vector<FaceLandmarks> faces_of_frame(LandmarkDetector& detector, const RgbI
     const bool tracking = match >= 0 && std::all_of(before.begin(), before.end(), [](float v) { return std::isfinite(v); });
     const LandmarkPrediction p = detector.predict(image, box, tracking ? &before : nullptr);
     FaceLandmarks face;
-    face.track = static_cast<int>(faces.size());
     face.box = b;
     face.presence = p.presence ? *p.presence : box.score;
     face.points.assign(p.points.begin(), p.points.end());
@@ -118,12 +122,24 @@ void write_overlay(const fs::path& path, const std::vector<std::uint8_t>& rgb, i
     }
     const cv::Point corner(static_cast<int>(face.box[0] * scale),
                            std::max(12 * thickness, static_cast<int>(face.box[1] * scale) - 4 * thickness));
-    cv::putText(bgr, std::to_string(face.track), corner, cv::FONT_HERSHEY_SIMPLEX, 0.5 * thickness, box_colour,
-                thickness, cv::LINE_AA);
+    const std::string label = face.actor ? *face.actor : "? (track " + std::to_string(face.track) + ")";
+    cv::putText(bgr, label, corner, cv::FONT_HERSHEY_SIMPLEX, 0.5 * thickness, box_colour, thickness, cv::LINE_AA);
   }
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", bgr, png)) throw Error(ErrorKind::kIo, "cannot encode the overlay").file(path.string());
   write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+}
+
+// "1-3, 7, 9-10": sorted numbers as ranges.
+std::string frame_list(const std::vector<int>& numbers) {
+  std::string text;
+  for (std::size_t i = 0; i < numbers.size();) {
+    std::size_t j = i;
+    while (j + 1 < numbers.size() && numbers[j + 1] == numbers[j] + 1) ++j;
+    text += (text.empty() ? "" : ", ") + std::to_string(numbers[i]) + (j > i ? "-" + std::to_string(numbers[j]) : "");
+    i = j + 1;
+  }
+  return text;
 }
 
 }  // namespace
@@ -142,6 +158,7 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
 
   PlateSource source;
   std::optional<std::array<int, 2>> frames;
+  std::optional<std::vector<TrackedActor>> actors;
   json::Value config = json::Value::object();
   fs::path config_dir = fs::current_path();
   if (input.extension() == ".json") {
@@ -149,6 +166,8 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
     source = shot.plates;
     frames = shot.frames;
     config_dir = shot.file.parent_path();
+    actors.emplace();
+    for (const ActorSpec& actor : shot.actors) actors->push_back({actor.name, actor.hint});
     if (!plugin && !shot.actors.empty() && !shot.actors.front().landmark_plugin.empty())
       plugin = shot.actors.front().landmark_plugin;
     for (const auto& actor : shot.actors)
@@ -194,12 +213,6 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
     std::vector<FaceLandmarks> faces = faces_of_frame(detector, image, previous);
     if (faces.empty()) log::warning("frame ", frame, ": no face");
     with_face += faces.empty() ? 0 : 1;
-    if (!a.flag("no-overlays")) {
-      char name[32];
-      std::snprintf(name, sizeof(name), "frame.%04d.png", frame);
-      write_overlay(fs::path(*out) / "overlays" / name, rgb, plates.width(), plates.height(), faces,
-                    result.dimensions);
-    }
     result.frames.push_back({frame, faces});
     previous = std::move(faces);
     const int done = frame - (*frames)[0] + 1;
@@ -209,11 +222,31 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
                 " ms/frame");
     }
   }
+  const TrackAssignment tracks = actors ? assign_tracks(result, *actors) : assign_tracks_left_to_right(result);
+
+  if (!a.flag("no-overlays")) {
+    // Labelled only now that the tracks are known: a second pass over the plate (movies decode in order).
+    Plates again(source);
+    for (const LandmarkFrame& frame : result.frames) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "frame.%04d.png", frame.frame);
+      write_overlay(fs::path(*out) / "overlays" / name, again.frame_srgb8(frame.frame), again.width(), again.height(),
+                    frame.faces, result.dimensions);
+    }
+  }
   const fs::path file = fs::path(*out) / "landmarks.json";
   write_landmarks_file(file, result);
   std::cout << "faces found in " << with_face << " of " << count << " frames (" << detector.info().name << ", "
-            << result.layout << ")\n"
-            << "wrote " << file.string() << "\n";
+            << result.layout << ")\n";
+  for (const ActorTrack& actor : tracks.actors) {
+    std::cout << "  " << actor.name << ": a face in " << actor.frames.size() << " of " << count << " frames";
+    if (!actor.missing_frames.empty()) std::cout << ", none in " << frame_list(actor.missing_frames);
+    std::cout << " (track";
+    for (std::size_t i = 0; i < actor.tracks.size(); ++i) std::cout << (i ? ", " : " ") << actor.tracks[i];
+    std::cout << ")\n";
+  }
+  if (tracks.unassigned_faces > 0) std::cout << "  " << tracks.unassigned_faces << " faces belong to no actor\n";
+  std::cout << "wrote " << file.string() << "\n";
   return kExitOk;
 }
 

@@ -4,6 +4,10 @@ target_link_libraries(facelab_faces PUBLIC facelab_core PRIVATE ${CMAKE_DL_LIBS}
 # The last place find_data_file looks: the source tree's data/, so that a build tree runs without installing.
 target_compile_definitions(facelab_faces PRIVATE FACELAB_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
+# Tracks (DESIGN.md §2): detections linked into one track per actor; the shot's actors and hints come from io.
+add_library(facelab_tracks STATIC tracks.cpp)
+target_link_libraries(facelab_tracks PUBLIC facelab_faces facelab_io)
+
 # Landmark initialisation (DESIGN.md §2): PnP first guess (OpenCV calib3d), then Ceres on visible landmarks.
 find_package(OpenCV REQUIRED COMPONENTS calib3d)
 add_library(facelab_landmark_init STATIC landmark_init.cpp)

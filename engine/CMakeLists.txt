@@ -9,5 +9,5 @@ add_subdirectory(src/faces)
 
 add_library(facelab_engine INTERFACE)
 target_link_libraries(facelab_engine INTERFACE
-  facelab_core facelab_rig facelab_io facelab_compute facelab_render facelab_faces facelab_tracks facelab_landmark_init)
+  facelab_core facelab_rig facelab_io facelab_compute facelab_render facelab_faces facelab_tracks facelab_landmark_init facelab_landmark_embedding)
 add_library(FaceLab::engine ALIAS facelab_engine)

@@ -15,7 +15,9 @@
 #include "facelab/error.h"
 #include "facelab/file.h"
 #include "facelab/json.h"
+#include "facelab/landmark_embedding.h"
 #include "facelab/log.h"
+#include "facelab/plugin_host.h"
 #include "facelab/rig.h"
 #include "facelab/rig_eval.h"
 #include "facelab/shot.h"
@@ -25,7 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kHelp = R"(usage: facelab_batch rig <info|compile|eval> ...
+constexpr const char* kHelp = R"(usage: facelab_batch rig <info|compile|eval|calibrate-landmarks> ...
 
   rig info RIG [--json]
       Loads RIG (rig.json, facelab.rig/1) and prints its vertices, topology, expressions, identity modes,
@@ -45,6 +47,18 @@ constexpr const char* kHelp = R"(usage: facelab_batch rig <info|compile|eval> ..
       --random SEED        random weights w ~ U[0,1] and identity a ~ N(0, stddev) instead of the neutral
       --identity-modes N   identity modes to evaluate (default: the rig's solver_modes)
       --runs N             evaluations to time (default 10)
+
+  rig calibrate-landmarks RIG --plugin NAME [--renders N] [--seed S] [--out FILE]
+      Learns where the landmarks of detector plugin NAME sit on RIG (facelab.landmark_embedding/1): renders
+      the rig over random poses (yaw +-40, pitch +-15 degrees), expressions and identities at 640x480, runs
+      the detector on each render and fits per landmark a surface point, or a jaw contour pick for outline
+      points. Then reports, per landmark group, how far the detections on other (held-out) renders land
+      from the embedded points.
+      --plugin NAME        the landmark detector (facelab_batch plugins lists them)
+      --renders N          calibration renders (default 200; a quarter as many are held out)
+      --seed S             the renders' random seed (default 1; the held-out renders use S + 1)
+      --out FILE           where to write it (default: $FACELAB_CACHE/landmarks/, keyed by the rig's
+                           topology hash, the plugin and its model)
 )";
 
 void print_rig(const Rig& rig, const RigLoadOptions& options) {
@@ -250,6 +264,45 @@ int run_eval(const Arguments& a, const GlobalOptions& global) {
   return agree ? kExitOk : kExitError;
 }
 
+int run_calibrate_landmarks(const Arguments& a, const GlobalOptions& global) {
+  const auto plugin = a.value("plugin");
+  if (!plugin) throw Error(ErrorKind::kUsage, "calibrate-landmarks needs --plugin NAME");
+  RigLoadOptions options;
+  options.identity_modes = -1;
+  const Rig rig = load_rig(a.one_positional("RIG"), options);
+  compute::Context context(global.device);
+  const PluginHost host;
+  LandmarkDetector detector(host, *plugin);
+
+  CalibrationOptions calibration;
+  calibration.views.count = a.int_or("renders", 200);
+  calibration.views.seed = static_cast<std::uint64_t>(a.int_or("seed", 1));
+  calibration.views.identity_modes = std::min(50, rig.identity_count());
+  calibration.progress = [](int done, int total) {
+    if (done % 10 == 0 || done == total) log::info("calibrate-landmarks: render ", done, "/", total);
+  };
+  const LandmarkEmbedding embedding = calibrate_landmark_embedding(context, rig, detector, calibration);
+  const fs::path out = a.value("out") ? fs::path(*a.value("out"))
+                                      : landmark_embedding_cache_path(rig, *plugin, detector.model_id());
+  write_landmark_embedding(out, embedding);
+  int contours = 0;
+  for (const EmbeddedPoint& point : embedding.points) contours += point.kind == EmbeddedPoint::Kind::kContour;
+  std::cout << "wrote " << out.string() << ": " << embedding.points.size() << " " << embedding.layout
+            << " points (" << contours << " on the jaw contour) from " << embedding.renders << " of "
+            << calibration.views.count << " renders with a face\n";
+
+  CalibrationViews held_out = calibration.views;
+  held_out.count = std::max(1, calibration.views.count / 4);
+  held_out.seed = calibration.views.seed + 1;
+  const EmbeddingAccuracy accuracy = measure_embedding(context, rig, detector, embedding, held_out);
+  std::cout << "held out: " << accuracy.renders << " of " << held_out.count
+            << " renders with a face; mean detection-to-embedding distance at " << held_out.width << "x"
+            << held_out.height << ":\n" << std::fixed << std::setprecision(2);
+  for (const auto& [group, px] : accuracy.group_mean_px)
+    std::cout << "  " << std::setw(6) << group << "  " << px << " px\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 int run_rig(const std::vector<std::string>& args, const GlobalOptions& global) {
@@ -285,7 +338,12 @@ int run_rig(const std::vector<std::string>& args, const GlobalOptions& global) {
     if (a.flag("help")) return std::cout << kHelp, kExitOk;
     return run_eval(a, global);
   }
-  throw Error(ErrorKind::kUsage, "unknown rig action '" + action + "' (info, compile, eval)");
+  if (action == "calibrate-landmarks") {
+    const Arguments a(rest, {"plugin", "renders", "seed", "out"}, {"help"});
+    if (a.flag("help")) return std::cout << kHelp, kExitOk;
+    return run_calibrate_landmarks(a, global);
+  }
+  throw Error(ErrorKind::kUsage, "unknown rig action '" + action + "' (info, compile, eval, calibrate-landmarks)");
 }
 
 }  // namespace facelab::cli

@@ -114,7 +114,9 @@ LandmarkEmbedding calibrate_landmark_embedding(compute::Context& context, const 
 struct EmbeddingAccuracy {
   int renders = 0;                          // renders with a detected face
   std::vector<double> mean_distance_px;     // per point, over those renders
-  std::map<std::string, double> group_mean_px;  // landmark_groups of the layout, and "all"
+  // Per landmark_groups group of the layout, and "all": the mean and the median over the group's points and
+  // the renders. A median far below the mean says the detector, not the embedding, went astray on some.
+  std::map<std::string, double> group_mean_px, group_median_px;
 };
 
 // Renders `views` (choose a seed other than calibration's for held-out views), detects, and compares.

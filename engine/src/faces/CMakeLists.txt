@@ -14,3 +14,9 @@ add_library(facelab_landmark_init STATIC landmark_init.cpp)
 target_link_libraries(facelab_landmark_init PUBLIC facelab_io facelab_rig
   PRIVATE facelab_render Ceres::ceres opencv_calib3d)
 target_include_directories(facelab_landmark_init PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# Landmark embedding per rig (DESIGN.md §8): surface points and jaw contour picks, calibrated on renders of the
+# rig (render) with a detector plugin (faces).
+add_library(facelab_landmark_embedding STATIC landmark_embedding.cpp calibration.cpp)
+target_link_libraries(facelab_landmark_embedding PUBLIC facelab_rig facelab_io facelab_compute
+  PRIVATE facelab_faces facelab_render)

@@ -140,6 +140,20 @@ TEST(Tracks, HintOnAMiddleFrameSeedsItsActorForwardsAndBackwards) {
   }
 }
 
+TEST(Tracks, HintOverNoFaceLeavesItsActorTheFaceOthersDidNotTake) {
+  LandmarkFile file = detections(10, [](int) {
+    return std::vector<FaceLandmarks>{face_at(150, 240, 100, 0), face_at(450, 250, 90, 1)};
+  });
+  const std::vector<TrackedActor> actors{{"stray", ActorHint{4, {0, 0, 60, 60}}},
+                                         {"right", ActorHint{4, {400, 200, 500, 300}}}};
+  const TrackAssignment result = assign_tracks(file, actors);
+  for (const LandmarkFrame& frame : file.frames) {
+    ASSERT_TRUE(actor_face(frame, "stray") && actor_face(frame, "right")) << "frame " << frame.frame;
+    EXPECT_DOUBLE_EQ(centre_x(*actor_face(frame, "stray")), 150) << "frame " << frame.frame;
+    EXPECT_DOUBLE_EQ(centre_x(*actor_face(frame, "right")), 450) << "frame " << frame.frame;
+  }
+}
+
 TEST(Tracks, ActorsWithoutHintsAreOrderedLeftToRightOnTheFirstFrameWhereAllAreSeen) {
   // Only the right face is there on frames 1-4; the left one enters on frame 5.
   LandmarkFile file = detections(12, [](int frame) {

@@ -78,12 +78,11 @@ std::vector<Track> link_tracks(const LandmarkFile& file, const TrackOptions& opt
       int track, face;
     };
     std::vector<Pair> pairs;
-    std::vector<Box> predicted(alive.size());
-    for (std::size_t k = 0; k < alive.size(); ++k) {
-      const Track& t = tracks[alive[k]];
+    for (int k : alive) {
+      const Track& t = tracks[k];
       const double gap = frame.frame - t.last_frame;
-      for (int c = 0; c < 4; ++c) predicted[k][c] = t.box[c] + gap * t.velocity[c];
-      const Box& p = predicted[k];
+      Box p;
+      for (int c = 0; c < 4; ++c) p[c] = t.box[c] + gap * t.velocity[c];
       const double scale = std::sqrt(std::max(0.0, (p[2] - p[0]) * (p[3] - p[1])));
       const double shift_u = 0.5 * (p[0] + p[2] - t.box[0] - t.box[2]);
       const double shift_v = 0.5 * (p[1] + p[3] - t.box[1] - t.box[3]);
@@ -92,7 +91,7 @@ std::vector<Track> link_tracks(const LandmarkFile& file, const TrackOptions& opt
         const double cost = 1 - iou(p, face.box) +
                             options.landmark_weight *
                                 landmark_distance(t.points, face.points, file.dimensions, shift_u, shift_v, scale);
-        if (cost <= options.max_cost) pairs.push_back({cost, alive[k], f});
+        if (cost <= options.max_cost) pairs.push_back({cost, k, f});
       }
     }
     // Greedy by cost: the best-fitting pair first, so a detection goes to its own track whenever that one

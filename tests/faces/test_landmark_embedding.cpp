@@ -27,15 +27,15 @@ class LandmarkEmbeddingFile : public ::testing::Test {
   }
   static void TearDownTestSuite() { delete rig_; }
 
-  // Two surface points and one jaw contour point.
-  static LandmarkEmbedding three_points() {
+  // Two surface points, a jaw contour point and one resting on a surface anchor.
+  static LandmarkEmbedding four_points() {
     LandmarkEmbedding e;
     e.layout = "test3";
     e.topology_hash = rig_->topology_hash;
     e.plugin = "test_plugin";
     e.model_id = "model 1";
     e.renders = 7;
-    EmbeddedPoint a, b, c;
+    EmbeddedPoint a, b, c, d;
     a.triangle = 10;
     a.barycentrics = {0.25f, 0.5f};
     b.triangle = rig_->triangle_count() - 1;
@@ -43,15 +43,19 @@ class LandmarkEmbeddingFile : public ::testing::Test {
     c.kind = EmbeddedPoint::Kind::kContour;
     c.contour = "jaw";
     c.index = 3;
-    e.points = {a, b, c};
-    e.fit_error_px = {0.5f, 1.25f, 3.0f};
+    d = c;
+    d.index = 15;
+    d.triangle = 20;
+    d.barycentrics = {0.5f, 0.5f};
+    e.points = {a, b, c, d};
+    e.fit_error_px = {0.5f, 1.25f, 3.0f, 2.5f};
     return e;
   }
 
-  // `three_points` written, then `edit` applied to its JSON text.
+  // `four_points` written, then `edit` applied to its JSON text.
   static fs::path edited_file(const std::function<void(json::Value&)>& edit) {
     const fs::path path = test::scratch_dir() / "embedding.json";
-    write_landmark_embedding(path, three_points());
+    write_landmark_embedding(path, four_points());
     json::Value doc = json::parse_file(path);
     edit(doc);
     std::ofstream(path) << json::dump(doc);
@@ -64,7 +68,7 @@ Rig* LandmarkEmbeddingFile::rig_ = nullptr;
 
 TEST_F(LandmarkEmbeddingFile, RoundTripsEveryPointKind) {
   const fs::path path = test::scratch_dir() / "embedding.json";
-  const LandmarkEmbedding written = three_points();
+  const LandmarkEmbedding written = four_points();
   write_landmark_embedding(path, written);
   const LandmarkEmbedding read = read_landmark_embedding(path, *rig_);
   EXPECT_EQ(read.layout, "test3");
@@ -72,7 +76,7 @@ TEST_F(LandmarkEmbeddingFile, RoundTripsEveryPointKind) {
   EXPECT_EQ(read.plugin, "test_plugin");
   EXPECT_EQ(read.model_id, "model 1");
   EXPECT_EQ(read.renders, 7);
-  ASSERT_EQ(read.points.size(), 3u);
+  ASSERT_EQ(read.points.size(), 4u);
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(read.points[i].kind, EmbeddedPoint::Kind::kSurface);
     EXPECT_EQ(read.points[i].triangle, written.points[i].triangle);
@@ -81,6 +85,11 @@ TEST_F(LandmarkEmbeddingFile, RoundTripsEveryPointKind) {
   EXPECT_EQ(read.points[2].kind, EmbeddedPoint::Kind::kContour);
   EXPECT_EQ(read.points[2].contour, "jaw");
   EXPECT_EQ(read.points[2].index, 3);
+  EXPECT_EQ(read.points[2].triangle, -1);
+  EXPECT_EQ(read.points[3].kind, EmbeddedPoint::Kind::kContour);
+  EXPECT_EQ(read.points[3].index, 15);
+  EXPECT_EQ(read.points[3].triangle, 20);
+  EXPECT_EQ(read.points[3].barycentrics, written.points[3].barycentrics);
   EXPECT_EQ(read.fit_error_px, written.fit_error_px);
 }
 
@@ -138,7 +147,7 @@ TEST_F(LandmarkEmbeddingFile, VertexListEvaluatesToItsVertices) {
 }
 
 TEST_F(LandmarkEmbeddingFile, SurfacePointMovesWithItsTriangle) {
-  const LandmarkEmbedding e = three_points();
+  const LandmarkEmbedding e = four_points();
   std::vector<float> moved = rig_->neutral;
   for (float& x : moved) x += 1.5f;
   const std::vector<float> rest = evaluate_embedding(e, *rig_, rig_->neutral, Pose{});
@@ -147,7 +156,7 @@ TEST_F(LandmarkEmbeddingFile, SurfacePointMovesWithItsTriangle) {
 }
 
 TEST_F(LandmarkEmbeddingFile, EvaluationRefusesAnotherTopology) {
-  LandmarkEmbedding e = three_points();
+  LandmarkEmbedding e = four_points();
   e.topology_hash = "0123456789abcdef";
   EXPECT_EQ(test::capture_error([&] { evaluate_embedding(e, *rig_, rig_->neutral, Pose{}); }).kind(),
             ErrorKind::kValidation);
@@ -191,6 +200,32 @@ TEST_F(JawContour, ChinMarchesAlongTheUndersideWhenRaised) {
   const int v = contour_vertex(*rig_, point, rig_->neutral, raised);
   EXPECT_NE(std::find(underside.begin(), underside.end(), v), underside.end());
   EXPECT_NE(v, underside[0]);
+}
+
+TEST_F(JawContour, AnchoredPointRestsOnItsAnchorFacingTheCameraAndMarchesTurnedAway) {
+  LandmarkEmbedding e;
+  e.layout = "test1";
+  e.topology_hash = rig_->topology_hash;
+  EmbeddedPoint point;
+  point.kind = EmbeddedPoint::Kind::kContour;
+  point.contour = "jaw";
+  point.index = 0;
+  point.triangle = 10;
+  point.barycentrics = {0.25f, 0.25f};
+  e.points = {point};
+  EmbeddedPoint surface = point;
+  surface.kind = EmbeddedPoint::Kind::kSurface;
+  LandmarkEmbedding anchor_only = e;
+  anchor_only.points = {surface};
+  Pose toward, away;
+  toward.rotation = {0, -20 * kPi / 180, 0};
+  away.rotation = {0, 20 * kPi / 180, 0};
+  toward.translation = away.translation = {0, 0, 60};
+  EXPECT_EQ(evaluate_embedding(e, *rig_, rig_->neutral, toward),
+            evaluate_embedding(anchor_only, *rig_, rig_->neutral, toward));
+  const int v = contour_vertex(*rig_, point, rig_->neutral, away);
+  const std::vector<float> marched = evaluate_embedding(e, *rig_, rig_->neutral, away);
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(marched[c], rig_->neutral[3 * v + c]);
 }
 
 TEST_F(JawContour, RefusesAnIndexTheRigLacks) {

@@ -80,7 +80,7 @@ TEST_F(LandmarkCalibration, Dlib68EmbeddingMatchesHeldOutDetections) {
   const EmbeddingAccuracy accuracy = measure_embedding(*context_, *rig_, detector, embedding, held_out());
   print("dlib68 calibrated", accuracy);
   EXPECT_GE(accuracy.renders, kHeldOutRenders / 2);
-  // Measured: jaw 9.81, brows 4.80, eyes 8.06, nose 2.66, mouth 3.24 (medians 7.9, 3.9, 5.2, 2.4, 2.6).
+  // Measured: jaw 9.46, brows 4.80, eyes 8.06, nose 2.66, mouth 3.24 (medians 7.98, 4.11, 5.56, 2.46, 2.90).
   // dlib's HOG + 68-point model misreads these renders: on closed or upturned eyes it puts the eye contour
   // 10-20 px too high, onto the brows, and its jawline wanders by ~10 px (the in-sample fit of the jaw points
   // is no better), so 2 px is out of reach for this detector whatever the embedding.

@@ -25,6 +25,8 @@ struct EmbeddedPoint {
   Kind kind = Kind::kSurface;
   // kSurface: a rig triangle (DESIGN.md §5 ids) and the barycentrics (b1, b2) of its 2nd and 3rd vertex
   // (b0 = 1 − b1 − b2), as in the visibility buffer; the point moves with the deformed surface.
+  // kContour: optional (triangle −1 when absent), where the point sits while its contour does not march
+  // (contour_marches), in place of the landmark vertex contours[contour][index][0].
   int triangle = -1;
   std::array<float, 2> barycentrics{0.0f, 0.0f};
   // kContour: rig.contours[contour][index] and rig.contours[contour + "_forward"][index] are the candidates;
@@ -59,6 +61,10 @@ LandmarkEmbedding embedding_from_vertices(const Rig& rig, const std::string& lay
 // contour lists or the index.
 int contour_vertex(const Rig& rig, const EmbeddedPoint& point, const std::vector<float>& rig_positions,
                    const Pose& pose);
+
+// Whether a contour point follows the silhouette for this pose (chin landmarks always, side landmarks when
+// their side is turned away from the camera) rather than staying at its landmark vertex or surface anchor.
+bool contour_marches(const Rig& rig, const EmbeddedPoint& point, const Pose& pose);
 
 // Rig-space positions of every embedded point, point count × 3, for an evaluated rig (rig_positions: every
 // vertex, rig space) seen with `pose`. Error(kValidation) when the embedding's topology hash is not the rig's.

@@ -177,6 +177,8 @@ struct CalibrationView {
   std::vector<Observation> observed;
 };
 
+using ViewMask = std::vector<char>;
+
 // The robust, confidence-weighted reprojection cost of one landmark's candidate positions over the views.
 class ReprojectionFit {
  public:
@@ -184,11 +186,13 @@ class ReprojectionFit {
                   double huber_px)
       : rig_(rig), views_(views), camera_(camera), huber_px_(huber_px) {}
 
-  double surface_cost(int point, int triangle, const std::array<double, 2>& b) const {
+  // `views`, when given, says which views count (one flag per view).
+  double surface_cost(int point, int triangle, const std::array<double, 2>& b, const ViewMask* views = nullptr) const {
     double cost = 0;
-    for (const CalibrationView& view : views_) {
+    for (std::size_t i = 0; i < views_.size(); ++i) {
+      const CalibrationView& view = views_[i];
       const Observation& o = view.observed[point];
-      if (o.weight <= 0) continue;
+      if (o.weight <= 0 || (views && !(*views)[i])) continue;
       const auto uv = project(camera_, view.pose.to_camera(surface_point(view, triangle, b)));
       cost += o.weight * huber(std::hypot(uv[0] - o.u, uv[1] - o.v), huber_px_);
     }
@@ -197,13 +201,14 @@ class ReprojectionFit {
 
   // Gauss-Newton with IRLS weights on (b1, b2), kept inside the triangle (a better point outside it is
   // another candidate triangle's business).
-  std::array<double, 2> refine(int point, int triangle, std::array<double, 2> b) const {
+  std::array<double, 2> refine(int point, int triangle, std::array<double, 2> b, const ViewMask* views) const {
     const int* t = &rig_.triangles[3 * triangle];
     for (int iteration = 0; iteration < kGaussNewtonIterations; ++iteration) {
       double h[3] = {0, 0, 0}, g[2] = {0, 0};
-      for (const CalibrationView& view : views_) {
+      for (std::size_t i = 0; i < views_.size(); ++i) {
+        const CalibrationView& view = views_[i];
         const Observation& o = view.observed[point];
-        if (o.weight <= 0) continue;
+        if (o.weight <= 0 || (views && !(*views)[i])) continue;
         const Vec3 x = view.pose.to_camera(surface_point(view, triangle, b));
         const auto uv = project(camera_, x);
         const double ru = uv[0] - o.u, rv = uv[1] - o.v, r = std::hypot(ru, rv);
@@ -234,11 +239,11 @@ class ReprojectionFit {
     return b;
   }
 
-  double vertex_cost(int point, const std::vector<int>& vertex_per_view) const {
+  double vertex_cost(int point, const std::vector<int>& vertex_per_view, const ViewMask* views = nullptr) const {
     double cost = 0;
     for (std::size_t i = 0; i < views_.size(); ++i) {
       const Observation& o = views_[i].observed[point];
-      if (o.weight <= 0) continue;
+      if (o.weight <= 0 || (views && !(*views)[i])) continue;
       const int v = vertex_per_view[i];
       const Vec3 x{views_[i].rig_positions[3 * v], views_[i].rig_positions[3 * v + 1],
                    views_[i].rig_positions[3 * v + 2]};
@@ -272,25 +277,32 @@ class ReprojectionFit {
   double huber_px_;
 };
 
+// The surface point of least cost among the candidate triangles (those ranked best at their centroid, refined).
+std::pair<EmbeddedPoint, double> best_surface_point(const ReprojectionFit& fit, int point,
+                                                    const std::set<int>& candidates, const ViewMask* views) {
+  std::vector<std::pair<double, int>> ranked;
+  for (int t : candidates) ranked.emplace_back(fit.surface_cost(point, t, {1.0 / 3, 1.0 / 3}, views), t);
+  std::sort(ranked.begin(), ranked.end());
+  if (ranked.size() > std::size_t(kRefinedTriangles)) ranked.resize(kRefinedTriangles);
+  EmbeddedPoint best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (const auto& [centroid_cost, t] : ranked) {
+    const std::array<double, 2> b = fit.refine(point, t, {1.0 / 3, 1.0 / 3}, views);
+    const double cost = fit.surface_cost(point, t, b, views);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best.triangle = t;
+      best.barycentrics = {static_cast<float>(b[0]), static_cast<float>(b[1])};
+    }
+  }
+  return {best, best_cost};
+}
+
 // Points whose detections follow the face's outline rather than a fixed place on the skin.
 std::vector<int> outline_points(const std::string& layout) {
   const auto groups = landmark_groups(layout);
   const auto jaw = groups.find("jaw");
   return jaw == groups.end() ? std::vector<int>{} : jaw->second;
-}
-
-double mean_distance(const std::vector<CalibrationView>& views, int point, const Intrinsics& camera,
-                     const std::function<Vec3(const CalibrationView&, int)>& position) {
-  double sum = 0;
-  int count = 0;
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    const Observation& o = views[i].observed[point];
-    if (o.weight <= 0) continue;
-    const auto uv = project(camera, views[i].pose.to_camera(position(views[i], int(i))));
-    sum += std::hypot(uv[0] - o.u, uv[1] - o.v);
-    ++count;
-  }
-  return count ? sum / count : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace
@@ -343,17 +355,27 @@ LandmarkEmbedding calibrate_landmark_embedding(compute::Context& context, const 
   embedding.points.resize(point_count);
   embedding.fit_error_px.resize(point_count);
 
-  std::vector<std::vector<int>> contour_picks;  // [k][view]: the vertex jaw contour k picks in each view
-  const bool has_jaw = rig.contours.count("jaw") && rig.contours.count("jaw_forward");
-  if (has_jaw)
+  // Per jaw contour k: the vertex it picks in each view, and the views where it marches.
+  std::vector<EmbeddedPoint> contours;
+  std::vector<std::vector<int>> picks;
+  std::vector<ViewMask> marching, resting;
+  if (rig.contours.count("jaw") && rig.contours.count("jaw_forward"))
     for (int k = 0; k < int(rig.contours.at("jaw").size()); ++k) {
       EmbeddedPoint contour;
       contour.kind = EmbeddedPoint::Kind::kContour;
       contour.contour = "jaw";
       contour.index = k;
-      std::vector<int> picks;
-      for (const CalibrationView& view : views) picks.push_back(contour_vertex(rig, contour, view.rig_positions, view.pose));
-      contour_picks.push_back(std::move(picks));
+      std::vector<int> vertices;
+      ViewMask marches, rests;
+      for (const CalibrationView& view : views) {
+        vertices.push_back(contour_vertex(rig, contour, view.rig_positions, view.pose));
+        marches.push_back(contour_marches(rig, contour, view.pose));
+        rests.push_back(!marches.back());
+      }
+      contours.push_back(contour);
+      picks.push_back(std::move(vertices));
+      marching.push_back(std::move(marches));
+      resting.push_back(std::move(rests));
     }
   const std::vector<int> outline = outline_points(info.layout);
 
@@ -362,54 +384,44 @@ LandmarkEmbedding calibrate_landmark_embedding(compute::Context& context, const 
     for (int t : seen[i])
       for (int c = 0; c < 3; ++c)
         for (int neighbour : triangles_of_vertex[rig.triangles[3 * t + c]]) candidates.insert(neighbour);
-    std::vector<std::pair<double, int>> ranked;
-    for (int t : candidates) ranked.emplace_back(fit.surface_cost(i, t, {1.0 / 3, 1.0 / 3}), t);
-    std::sort(ranked.begin(), ranked.end());
-    if (ranked.size() > std::size_t(kRefinedTriangles)) ranked.resize(kRefinedTriangles);
+    auto [best, best_cost] = best_surface_point(fit, i, candidates, nullptr);
 
-    EmbeddedPoint& best = embedding.points[i];
-    double best_cost = std::numeric_limits<double>::infinity();
-    for (const auto& [centroid_cost, t] : ranked) {
-      const std::array<double, 2> b = fit.refine(i, t, {1.0 / 3, 1.0 / 3});
-      const double cost = fit.surface_cost(i, t, b);
-      if (cost < best_cost) {
-        best_cost = cost;
-        best.triangle = t;
-        best.barycentrics = {static_cast<float>(b[0]), static_cast<float>(b[1])};
-      }
-    }
+    // An outline point may instead march along a jaw contour, resting either at the contour's landmark
+    // vertex or at a surface point fitted to the views where the contour does not march.
     if (std::find(outline.begin(), outline.end(), i) != outline.end())
-      for (int k = 0; k < int(contour_picks.size()); ++k) {
-        const double cost = fit.vertex_cost(i, contour_picks[k]);
-        if (cost < best_cost) {
-          best_cost = cost;
-          best = EmbeddedPoint{};
-          best.kind = EmbeddedPoint::Kind::kContour;
-          best.contour = "jaw";
-          best.index = k;
+      for (std::size_t k = 0; k < contours.size(); ++k) {
+        const double cost = fit.vertex_cost(i, picks[k]);
+        if (cost < best_cost) best_cost = cost, best = contours[k];
+        auto [anchor, resting_cost] = best_surface_point(fit, i, candidates, &resting[k]);
+        const double anchored_cost = resting_cost + fit.vertex_cost(i, picks[k], &marching[k]);
+        if (anchor.triangle >= 0 && anchored_cost < best_cost) {
+          best_cost = anchored_cost;
+          best = contours[k];
+          best.triangle = anchor.triangle;
+          best.barycentrics = anchor.barycentrics;
         }
       }
     if (!std::isfinite(best_cost))
       throw Error(ErrorKind::kValidation, "point " + std::to_string(i) + " of " + info.layout +
                                               " never landed on the rendered rig in the calibration renders")
           .file(rig.source.string());
-
-    const EmbeddedPoint chosen = best;
-    embedding.fit_error_px[i] = static_cast<float>(
-        mean_distance(views, i, camera, [&](const CalibrationView& view, int index) -> Vec3 {
-          if (chosen.kind == EmbeddedPoint::Kind::kContour) {
-            const int v = contour_picks[chosen.index][index];
-            return {view.rig_positions[3 * v], view.rig_positions[3 * v + 1], view.rig_positions[3 * v + 2]};
-          }
-          const int* t = &rig.triangles[3 * chosen.triangle];
-          const double w[3] = {1.0 - chosen.barycentrics[0] - chosen.barycentrics[1], chosen.barycentrics[0],
-                               chosen.barycentrics[1]};
-          Vec3 x{0, 0, 0};
-          for (int k = 0; k < 3; ++k)
-            for (int c = 0; c < 3; ++c) x[c] += w[k] * view.rig_positions[3 * t[k] + c];
-          return x;
-        }));
+    embedding.points[i] = best;
   }
+
+  std::vector<double> distance_sum(point_count, 0.0);
+  std::vector<int> detections(point_count, 0);
+  for (const CalibrationView& view : views) {
+    const std::vector<float> points = evaluate_embedding(embedding, rig, view.rig_positions, view.pose);
+    for (int i = 0; i < point_count; ++i) {
+      const Observation& o = view.observed[i];
+      if (o.weight <= 0) continue;
+      const auto uv = project(camera, view.pose.to_camera({points[3 * i], points[3 * i + 1], points[3 * i + 2]}));
+      distance_sum[i] += std::hypot(uv[0] - o.u, uv[1] - o.v);
+      ++detections[i];
+    }
+  }
+  // Every point has detections: one without any has no candidate triangle and was refused above.
+  for (int i = 0; i < point_count; ++i) embedding.fit_error_px[i] = static_cast<float>(distance_sum[i] / detections[i]);
   return embedding;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 #include "facelab/error.h"
 #include "facelab/file.h"
@@ -58,6 +59,34 @@ Error invalid(const json::Object& object, const std::string& key, const std::str
   return Error(ErrorKind::kValidation, message).file(object.file()).key(object.key_path(key));
 }
 
+// The contour's two candidate lists for the point, checked.
+std::pair<const std::vector<int>&, const std::vector<int>&> contour_candidates(const Rig& rig,
+                                                                               const EmbeddedPoint& point) {
+  const auto& backward = contour_lists(rig, point.contour);
+  const auto& forward = contour_lists(rig, point.contour + "_forward");
+  const int k = point.index;
+  if (k < 0 || k >= int(backward.size()) || k >= int(forward.size()) || backward[k].empty() || forward[k].empty())
+    throw Error(ErrorKind::kValidation, "contour '" + point.contour + "' has no candidate list " + std::to_string(k))
+        .file(rig.source.string()).key("contours." + point.contour);
+  return {backward[k], forward[k]};
+}
+
+bool is_chin(const Rig& rig, const EmbeddedPoint& point) {
+  return contour_lists(rig, point.contour).size() == 17 && point.index >= 7 && point.index <= 9;
+}
+
+// A face axis (camera space) points away from the camera when it runs along the ray to the head.
+bool turned_away(const Vec3& axis, const Pose& pose) { return dot(axis, pose.translation) > 0; }
+
+Vec3 surface_position(const Rig& rig, const EmbeddedPoint& point, const std::vector<float>& rig_positions) {
+  const double b1 = point.barycentrics[0], b2 = point.barycentrics[1], b0 = 1.0 - b1 - b2;
+  const int* t = &rig.triangles[3 * point.triangle];
+  const Vec3 p0 = vertex(rig_positions, t[0]), p1 = vertex(rig_positions, t[1]), p2 = vertex(rig_positions, t[2]);
+  Vec3 x;
+  for (int c = 0; c < 3; ++c) x[c] = b0 * p0[c] + b1 * p1[c] + b2 * p2[c];
+  return x;
+}
+
 }  // namespace
 
 LandmarkEmbedding embedding_from_vertices(const Rig& rig, const std::string& layout,
@@ -84,31 +113,26 @@ LandmarkEmbedding embedding_from_vertices(const Rig& rig, const std::string& lay
   return embedding;
 }
 
+bool contour_marches(const Rig& rig, const EmbeddedPoint& point, const Pose& pose) {
+  const auto [backward, forward] = contour_candidates(rig, point);
+  if (is_chin(rig, point)) return true;
+  const double side = rig.neutral[3 * backward[0]] < 0 ? -1.0 : 1.0;
+  return turned_away(rotate(pose.matrix(), {side, 0, 0}), pose);
+}
+
 int contour_vertex(const Rig& rig, const EmbeddedPoint& point, const std::vector<float>& rig_positions,
                    const Pose& pose) {
-  const auto& backward = contour_lists(rig, point.contour);
-  const auto& forward = contour_lists(rig, point.contour + "_forward");
-  const int k = point.index;
-  if (k < 0 || k >= int(backward.size()) || k >= int(forward.size()) || backward[k].empty() || forward[k].empty())
-    throw Error(ErrorKind::kValidation, "contour '" + point.contour + "' has no candidate list " + std::to_string(k))
-        .file(rig.source.string()).key("contours." + point.contour);
-
+  const auto [backward, forward] = contour_candidates(rig, point);
   const Mat3 r = pose.matrix();
-  const int landmark = backward[k][0];
-  // A face axis points away from the camera when it runs along the ray to the head.
-  const Vec3& head = pose.translation;
-  const bool chin = backward.size() == 17 && k >= 7 && k <= 9;
-  if (chin) {
+  if (is_chin(rig, point)) {
     const Vec3 up = rotate(r, {0, 1, 0});
-    const bool raised = dot(up, head) > 0;
-    return extreme_along(raised ? backward[k] : forward[k], rig_positions, pose, {-up[0], -up[1], -up[2]});
+    return extreme_along(turned_away(up, pose) ? backward : forward, rig_positions, pose, {-up[0], -up[1], -up[2]});
   }
-  const double side = rig.neutral[3 * landmark] < 0 ? -1.0 : 1.0;
-  const Vec3 outward = rotate(r, {side, 0, 0});
-  if (dot(outward, head) <= 0) return landmark;
-  std::vector<int> candidates = forward[k];
-  candidates.insert(candidates.end(), backward[k].begin(), backward[k].end());
-  return extreme_along(candidates, rig_positions, pose, outward);
+  if (!contour_marches(rig, point, pose)) return backward[0];
+  const double side = rig.neutral[3 * backward[0]] < 0 ? -1.0 : 1.0;
+  std::vector<int> candidates = forward;
+  candidates.insert(candidates.end(), backward.begin(), backward.end());
+  return extreme_along(candidates, rig_positions, pose, rotate(r, {side, 0, 0}));
 }
 
 std::vector<float> evaluate_embedding(const LandmarkEmbedding& embedding, const Rig& rig,
@@ -124,15 +148,10 @@ std::vector<float> evaluate_embedding(const LandmarkEmbedding& embedding, const 
   std::vector<float> out;
   out.reserve(3 * embedding.points.size());
   for (const EmbeddedPoint& point : embedding.points) {
-    Vec3 x{0, 0, 0};
-    if (point.kind == EmbeddedPoint::Kind::kContour) {
-      x = vertex(rig_positions, contour_vertex(rig, point, rig_positions, pose));
-    } else {
-      const double b1 = point.barycentrics[0], b2 = point.barycentrics[1], b0 = 1.0 - b1 - b2;
-      const int* t = &rig.triangles[3 * point.triangle];
-      const Vec3 p0 = vertex(rig_positions, t[0]), p1 = vertex(rig_positions, t[1]), p2 = vertex(rig_positions, t[2]);
-      for (int c = 0; c < 3; ++c) x[c] = b0 * p0[c] + b1 * p1[c] + b2 * p2[c];
-    }
+    const bool on_surface = point.kind == EmbeddedPoint::Kind::kSurface ||
+                            (point.triangle >= 0 && !contour_marches(rig, point, pose));
+    const Vec3 x = on_surface ? surface_position(rig, point, rig_positions)
+                              : vertex(rig_positions, contour_vertex(rig, point, rig_positions, pose));
     for (int c = 0; c < 3; ++c) out.push_back(static_cast<float>(x[c]));
   }
   return out;
@@ -141,11 +160,13 @@ std::vector<float> evaluate_embedding(const LandmarkEmbedding& embedding, const 
 void write_landmark_embedding(const fs::path& path, const LandmarkEmbedding& embedding) {
   json::Value points = json::Value::array();
   for (const EmbeddedPoint& point : embedding.points) {
-    if (point.kind == EmbeddedPoint::Kind::kContour)
-      points.push_back({{"contour", point.contour}, {"index", point.index}});
-    else
-      points.push_back({{"triangle", point.triangle},
-                        {"barycentrics", {point.barycentrics[0], point.barycentrics[1]}}});
+    json::Value entry = json::Value::object();
+    if (point.kind == EmbeddedPoint::Kind::kContour) entry = {{"contour", point.contour}, {"index", point.index}};
+    if (point.triangle >= 0) {
+      entry["triangle"] = point.triangle;
+      entry["barycentrics"] = {point.barycentrics[0], point.barycentrics[1]};
+    }
+    points.push_back(entry);
   }
   json::Value doc = {{"format", std::string(kFormatName) + "/1"},
                      {"layout", embedding.layout},
@@ -181,8 +202,8 @@ LandmarkEmbedding read_landmark_embedding(const fs::path& path, const Rig& rig) 
   for (std::size_t i = 0; i < points.size(); ++i) {
     const json::Object& p = points[i];
     EmbeddedPoint point;
+    p.warn_unknown({"contour", "index", "triangle", "barycentrics"});
     if (p.has("contour")) {
-      p.warn_unknown({"contour", "index"});
       point.kind = EmbeddedPoint::Kind::kContour;
       point.contour = p.get<std::string>("contour");
       point.index = p.get<int>("index");
@@ -193,17 +214,16 @@ LandmarkEmbedding read_landmark_embedding(const fs::path& path, const Rig& rig) 
       if (point.index < 0 || point.index >= int(it->second.size()))
         throw invalid(p, "index", "contour '" + point.contour + "' has " + std::to_string(it->second.size()) +
                                    " candidate lists");
-    } else {
-      p.warn_unknown({"triangle", "barycentrics"});
+    }
+    // A surface point, or a contour point's anchor.
+    if (point.kind == EmbeddedPoint::Kind::kSurface || p.has("triangle")) {
       point.triangle = p.get<int>("triangle");
       if (point.triangle < 0 || point.triangle >= rig.triangle_count())
-        throw invalid(p, "triangle", "the rig has " + std::to_string(rig.triangle_count()) + " triangles")
-            ;
+        throw invalid(p, "triangle", "the rig has " + std::to_string(rig.triangle_count()) + " triangles");
       const auto b = p.get<std::vector<double>>("barycentrics");
       if (b.size() != 2 || b[0] < -kBarycentricSlack || b[1] < -kBarycentricSlack ||
           b[0] + b[1] > 1 + kBarycentricSlack)
-        throw invalid(p, "barycentrics", "expected [b1, b2] with b1, b2 >= 0 and b1 + b2 <= 1")
-            ;
+        throw invalid(p, "barycentrics", "expected [b1, b2] with b1, b2 >= 0 and b1 + b2 <= 1");
       point.barycentrics = {static_cast<float>(b[0]), static_cast<float>(b[1])};
     }
     embedding.points.push_back(point);

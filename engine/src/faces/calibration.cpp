@@ -298,6 +298,23 @@ std::pair<EmbeddedPoint, double> best_surface_point(const ReprojectionFit& fit, 
   return {best, best_cost};
 }
 
+// Adds to `seen` the triangles each detected point lands on: those of the four pixel centres around it, since
+// the nearest one may lie across a triangle edge (or off the face) from the point itself.
+void back_project(const VisibilityBuffer& visibility, const std::vector<Observation>& observed,
+                  std::vector<std::set<int>>& seen) {
+  const PixelRegion& region = visibility.region;
+  for (std::size_t i = 0; i < observed.size(); ++i) {
+    if (observed[i].weight <= 0) continue;
+    const int x0 = int(std::floor(observed[i].u - 0.5)), y0 = int(std::floor(observed[i].v - 0.5));
+    for (int y = y0; y <= y0 + 1; ++y)
+      for (int x = x0; x <= x0 + 1; ++x) {
+        if (x < region.x0 || x >= region.x1 || y < region.y0 || y >= region.y1) continue;
+        const int t = visibility.triangle[std::size_t(y - region.y0) * region.width() + (x - region.x0)];
+        if (t >= 0) seen[i].insert(t);
+      }
+  }
+}
+
 // Points whose detections follow the face's outline rather than a fixed place on the skin.
 std::vector<int> outline_points(const std::string& layout) {
   const auto groups = landmark_groups(layout);
@@ -323,18 +340,7 @@ LandmarkEmbedding calibrate_landmark_embedding(compute::Context& context, const 
                       if (views.empty())
                         for (int t : renderer.triangle_ids())
                           for (int c = 0; c < 3; ++c) triangles_of_vertex[rig.triangles[3 * t + c]].push_back(t);
-                      const VisibilityBuffer& vb = renderer.visibility();
-                      for (int i = 0; i < point_count; ++i) {
-                        if (observed[i].weight <= 0) continue;
-                        // The four pixel centres around the point: one may be an edge's other side.
-                        const int x0 = int(std::floor(observed[i].u - 0.5)), y0 = int(std::floor(observed[i].v - 0.5));
-                        for (int y = y0; y <= y0 + 1; ++y)
-                          for (int x = x0; x <= x0 + 1; ++x) {
-                            if (x < vb.region.x0 || x >= vb.region.x1 || y < vb.region.y0 || y >= vb.region.y1) continue;
-                            const int t = vb.triangle[std::size_t(y - vb.region.y0) * vb.region.width() + (x - vb.region.x0)];
-                            if (t >= 0) seen[i].insert(t);
-                          }
-                      }
+                      back_project(renderer.visibility(), observed, seen);
                       views.push_back({pose, pose.matrix(), renderer.evaluation().rig_positions, std::move(observed)});
                     });
   if (int(views.size()) < kMinimumViews)

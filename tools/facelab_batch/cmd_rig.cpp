@@ -296,10 +296,11 @@ int run_calibrate_landmarks(const Arguments& a, const GlobalOptions& global) {
   held_out.seed = calibration.views.seed + 1;
   const EmbeddingAccuracy accuracy = measure_embedding(context, rig, detector, embedding, held_out);
   std::cout << "held out: " << accuracy.renders << " of " << held_out.count
-            << " renders with a face; mean detection-to-embedding distance at " << held_out.width << "x"
-            << held_out.height << ":\n" << std::fixed << std::setprecision(2);
+            << " renders with a face; detection-to-embedding distance at " << held_out.width << "x"
+            << held_out.height << ", mean (median):\n" << std::fixed << std::setprecision(2);
   for (const auto& [group, px] : accuracy.group_mean_px)
-    std::cout << "  " << std::setw(6) << group << "  " << px << " px\n";
+    std::cout << "  " << std::setw(6) << group << "  " << px << " px (" << accuracy.group_median_px.at(group)
+              << ")\n";
   return kExitOk;
 }
 

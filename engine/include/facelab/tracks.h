@@ -17,10 +17,10 @@ struct TrackOptions {
   // the prediction, over the predicted box's size). A pair above max_cost is out of gate.
   double landmark_weight = 1.0;
   double max_cost = 0.9;
-  // Frames a track stays alive without a detection, its box moving on at its last velocity; a face that is
-  // gone longer, or comes back outside the gate, starts a new track, which may still join its actor: when
-  // its near end lies within relink_max_cost of where the actor's track across the gap predicts it (centre
-  // distance in box sizes + |log of the size ratio|).
+  // Frames a track stays alive without a detection, its box moving on at its centre's last velocity (its
+  // size kept); a face that is gone longer, or comes back outside the gate, starts a new track, which may
+  // still join its actor: when its near end lies within relink_max_cost of where the actor's track across
+  // the gap predicts it (centre distance in box sizes + |log of the size ratio|).
   int max_missing = 8;
   double relink_max_cost = 1.0;
   // Tracks observed on fewer frames are false positives unless a hint names them.

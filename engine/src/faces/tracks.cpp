@@ -24,6 +24,18 @@ double iou(const Box& a, const Box& b) {
 
 double centre_x(const Box& b) { return 0.5 * (b[0] + b[2]); }
 
+using Velocity = std::array<double, 2>;  // of a box's centre, pixels per frame
+
+// The box moved on at constant velocity for `frames`, keeping its size: a face's box size changes slowly,
+// and while a face is being occluded its box shrinks, which would extrapolate to nothing.
+Box moved(const Box& b, const Velocity& v, double frames) {
+  return {b[0] + frames * v[0], b[1] + frames * v[1], b[2] + frames * v[0], b[3] + frames * v[1]};
+}
+
+Velocity centre_velocity(const Box& from, const Box& to, double frames) {
+  return {0.5 * (to[0] + to[2] - from[0] - from[2]) / frames, 0.5 * (to[1] + to[3] - from[1] - from[3]) / frames};
+}
+
 struct Observation {
   int frame_index;  // into LandmarkFile::frames
   int face;         // into that frame's faces
@@ -34,7 +46,7 @@ struct Track {
   int id = 0;
   std::vector<Observation> observations;
   Box box{};             // at the last observation
-  Box velocity{};        // per frame, smoothed over observations
+  Velocity velocity{};   // smoothed over observations
   std::vector<double> points;
   int last_frame = 0;    // plate frame number of the last observation
 
@@ -81,8 +93,7 @@ std::vector<Track> link_tracks(const LandmarkFile& file, const TrackOptions& opt
     for (int k : alive) {
       const Track& t = tracks[k];
       const double gap = frame.frame - t.last_frame;
-      Box p;
-      for (int c = 0; c < 4; ++c) p[c] = t.box[c] + gap * t.velocity[c];
+      const Box p = moved(t.box, t.velocity, gap);
       const double scale = std::sqrt(std::max(0.0, (p[2] - p[0]) * (p[3] - p[1])));
       const double shift_u = 0.5 * (p[0] + p[2] - t.box[0] - t.box[2]);
       const double shift_v = 0.5 * (p[1] + p[3] - t.box[1] - t.box[3]);
@@ -104,11 +115,8 @@ std::vector<Track> link_tracks(const LandmarkFile& file, const TrackOptions& opt
     auto observe = [&](Track& t, int f) {
       const FaceLandmarks& face = frame.faces[f];
       if (!t.observations.empty()) {
-        const double gap = frame.frame - t.last_frame;
-        for (int c = 0; c < 4; ++c) {
-          const double v = (face.box[c] - t.box[c]) / gap;
-          t.velocity[c] = t.observations.size() == 1 ? v : 0.5 * (t.velocity[c] + v);
-        }
+        const Velocity v = centre_velocity(t.box, face.box, frame.frame - t.last_frame);
+        for (int c = 0; c < 2; ++c) t.velocity[c] = t.observations.size() == 1 ? v[c] : 0.5 * (t.velocity[c] + v[c]);
       }
       t.observations.push_back({fi, f});
       t.box = face.box;
@@ -171,9 +179,7 @@ class ActorLinks {
       const Observation& near = after ? t.observations.front() : t.observations.back();
       const Observation& other = after ? o.observations.back() : o.observations.front();
       const double gap = file_.frames[near.frame_index].frame - file_.frames[other.frame_index].frame;
-      const Box velocity = after ? o.velocity : start_velocity(o);
-      Box predicted = face(other).box;
-      for (int c = 0; c < 4; ++c) predicted[c] += gap * velocity[c];
+      const Box predicted = moved(face(other).box, after ? o.velocity : start_velocity(o), gap);
       const Box& seen = face(near).box;
       const double size = std::sqrt(std::max(1e-9, (predicted[2] - predicted[0]) * (predicted[3] - predicted[1])));
       const double seen_size = std::sqrt(std::max(1e-9, (seen[2] - seen[0]) * (seen[3] - seen[1])));
@@ -184,16 +190,13 @@ class ActorLinks {
     return best;
   }
 
-  // The box velocity per frame over the track's first observations (up to three), as Track::velocity is
-  // at its end.
-  Box start_velocity(const Track& t) const {
-    Box v{};
-    if (t.observations.size() < 2) return v;
+  // The velocity over the track's first observations (up to three), as Track::velocity is at its end.
+  Velocity start_velocity(const Track& t) const {
+    if (t.observations.size() < 2) return {0, 0};
     const Observation& first = t.observations.front();
     const Observation& later = t.observations[std::min<std::size_t>(2, t.observations.size() - 1)];
-    const double frames = file_.frames[later.frame_index].frame - file_.frames[first.frame_index].frame;
-    for (int c = 0; c < 4; ++c) v[c] = (face(later).box[c] - face(first).box[c]) / frames;
-    return v;
+    return centre_velocity(face(first).box, face(later).box,
+                           file_.frames[later.frame_index].frame - file_.frames[first.frame_index].frame);
   }
 
  private:

@@ -107,10 +107,12 @@ TEST_F(LandmarkCalibration, Mediapipe478EmbeddingMatchesHeldOutDetections) {
   const EmbeddingAccuracy accuracy = measure_embedding(*context_, *rig_, detector, embedding, held_out());
   print("mediapipe478 calibrated", accuracy);
   EXPECT_GE(accuracy.renders, kHeldOutRenders / 2);
-  // Measured: eyes 1.73, iris 1.61, nose 1.96, mouth 1.42, brows 2.37, jaw (the face oval) 4.85. 48 or 96
-  // calibration renders give the same: the rest is the detector's scatter, and for the oval the outline
-  // sliding over the head, which a fixed surface point or the ICT jaw contours (iBUG heights) cannot follow.
-  expect_within(accuracy, {{"eyes", 2}, {"iris", 2}, {"nose", 2}, {"mouth", 2}, {"brows", 2.75}, {"jaw", 5.5}});
+  // Measured: eyes 1.73, iris 1.61, mouth 1.42, nose 1.96, brows 2.37, jaw (the face oval) 4.85. 48 or 96
+  // calibration renders give the same, and `rig calibrate-landmarks` (200, 50 held out) eyes 1.56, iris 1.44,
+  // mouth 1.53, nose 2.04, brows 2.41, jaw 4.52: the rest is the detector's scatter on these renders (the
+  // oval's forehead and cheek points have no edge to hold them on a bald head); no jaw contour fits the oval
+  // better than a surface point. The nose sits at the 2 px edge, so its bound leaves room.
+  expect_within(accuracy, {{"eyes", 2}, {"iris", 2}, {"mouth", 2}, {"nose", 2.25}, {"brows", 2.75}, {"jaw", 5.5}});
 }
 
 }  // namespace

@@ -6,31 +6,12 @@
 #include <random>
 
 #include "facelab/error.h"
+#include "random_streams.h"
 
 namespace facelab {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-// Every random stream (head, blinks, speech, each expression event process) has its own generator seeded
-// from the shot's seed and the stream's name, so that changing one part of the generator leaves the others'
-// curves as they were, and a stream consumed in time order makes a longer shot extend a shorter one.
-std::mt19937_64 stream(std::uint64_t seed, const std::string& name) {
-  std::uint64_t h = 0xcbf29ce484222325ull ^ seed;
-  for (char c : name) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
-  std::seed_seq sequence{static_cast<std::uint32_t>(h), static_cast<std::uint32_t>(h >> 32),
-                         static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)};
-  return std::mt19937_64(sequence);
-}
-
-double uniform(std::mt19937_64& rng, double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
-
-double smoothstep(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * (3.0 - 2.0 * x);
-}
 
 // A rise to `peak` over `attack` s, a hold, and a fall over `release` s, each smoothstep-shaped: C¹, with
 // |second derivative| ≤ 6·peak / min(attack, release)².
@@ -69,7 +50,7 @@ struct SmoothNoise {
 
 // Blinks: both eyes close together, every 2–5 s, in 120–200 ms (40% closing, 60% opening).
 std::vector<Envelope> blinks(std::uint64_t seed, double duration) {
-  auto rng = stream(seed, "blinks");
+  auto rng = random_stream(seed, "blinks");
   std::vector<Envelope> out;
   for (double t = uniform(rng, 0.3, 3.0); t < duration; t += uniform(rng, 2.0, 5.0)) {
     const double length = uniform(rng, 0.12, 0.2);
@@ -86,7 +67,7 @@ struct Syllable {
 // Speech: phrases of 1–3 s separated by pauses of 0.4–1.5 s; within a phrase syllables at 3–6 Hz whose
 // openings swell toward the middle of the phrase.
 std::vector<Syllable> speech(std::uint64_t seed, double duration) {
-  auto rng = stream(seed, "speech");
+  auto rng = random_stream(seed, "speech");
   std::vector<Syllable> out;
   for (double t = uniform(rng, 0.0, 1.0); t < duration;) {
     const double phrase = uniform(rng, 1.0, 3.0);
@@ -120,7 +101,7 @@ struct Group {
 
 std::vector<std::vector<Envelope>> expression_events(const std::vector<Group>& groups, int channel_count,
                                                      std::uint64_t seed, double duration, int max_active) {
-  auto rng = stream(seed, "expressions");
+  auto rng = random_stream(seed, "expressions");
   std::vector<std::vector<Envelope>> channels(channel_count);
   std::vector<double> busy_until(groups.size(), -1e30);
   std::vector<double> active_ends;
@@ -152,7 +133,7 @@ std::vector<std::vector<Envelope>> expression_events(const std::vector<Group>& g
 
 // mouthClose as a fraction (at most 0.8) of jawOpen, in its own sparse events.
 std::vector<Envelope> closure_events(std::uint64_t seed, double duration) {
-  auto rng = stream(seed, "mouthClose");
+  auto rng = random_stream(seed, "mouthClose");
   std::vector<Envelope> out;
   for (double t = uniform(rng, 0.0, 3.0); t < duration;) {
     Envelope e{t, uniform(rng, 0.3, 0.6), uniform(rng, 0.2, 1.0), uniform(rng, 0.3, 0.6), uniform(rng, 0.3, 0.8)};
@@ -237,7 +218,7 @@ Performance generate_performance(const std::vector<std::string>& expressions, co
   const auto blink = blinks(options.seed, duration);
   const auto syllables = speech(options.seed, duration);
   const auto closure = closure_events(options.seed, duration);
-  auto head_rng = stream(options.seed, "head");
+  auto head_rng = random_stream(options.seed, "head");
   const SmoothNoise yaw(head_rng), pitch(head_rng), roll(head_rng), tx(head_rng), ty(head_rng), tz(head_rng);
 
   constexpr double kDegree = kPi / 180.0;

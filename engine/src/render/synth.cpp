@@ -17,6 +17,7 @@
 #include "facelab/rig_render.h"
 #include "facelab/shot.h"
 #include "facelab/solution.h"
+#include "random_streams.h"
 #include "shared/sh.h"
 
 namespace facelab {
@@ -25,21 +26,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-std::mt19937_64 generator(std::uint64_t seed, std::uint64_t stream) {
-  std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
-                         static_cast<std::uint32_t>(stream), static_cast<std::uint32_t>(stream >> 32)};
-  return std::mt19937_64(sequence);
-}
-
-double uniform(std::mt19937_64& rng, double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
-
-double smoothstep(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * (3.0 - 2.0 * x);
-}
 
 struct Point2 {
   double x, y;
@@ -120,7 +106,7 @@ bool ends_with(const std::string& s, const char* suffix) {
 }  // namespace
 
 std::vector<float> skin_albedo(const Rig& rig, std::uint64_t seed) {
-  auto rng = generator(seed, 0x5ca1ab1e);
+  auto rng = random_stream(seed, 0x5ca1ab1e);
   // Linear skin tones from light to dark, interpolated in log space.
   const double light[3] = {0.62, 0.40, 0.30}, dark[3] = {0.16, 0.09, 0.06};
   const double tone_mix = uniform(rng, 0.0, 1.0);
@@ -231,7 +217,7 @@ ShLight directional_light(const std::array<float, 3>& towards, float strength, c
 }
 
 ShLight key_fill_light(std::uint64_t seed) {
-  auto rng = generator(seed, 0x11647);
+  auto rng = random_stream(seed, 0x11647);
   auto add = [](ShLight& sum, const ShLight& light) {
     for (int k = 0; k < FL_SH_COUNT; ++k)
       for (int c = 0; c < 3; ++c) sum[k][c] += light[k][c];
@@ -266,7 +252,7 @@ Image synthetic_background(int width, int height) {
 
 void add_sensor_noise(Image& image, double sigma, std::uint64_t seed, int frame) {
   if (sigma <= 0) return;
-  auto rng = generator(seed, 0x9015e000000ull + static_cast<std::uint32_t>(frame));
+  auto rng = random_stream(seed, 0x9015e000000ull + static_cast<std::uint32_t>(frame));
   std::normal_distribution<float> noise(0.0f, static_cast<float>(sigma));
   for (float& v : image.rgb) v += noise(rng);
 }
@@ -351,7 +337,7 @@ struct SynthActor {
 // The single actor draws from the shot's seed, so that one-actor shots stay as they were; the others from
 // seeds of their own.
 std::uint64_t actor_seed(std::uint64_t seed, int index) {
-  return index == 0 ? seed : generator(seed, 0xac7000 + static_cast<std::uint64_t>(index))();
+  return index == 0 ? seed : random_stream(seed, 0xac7000 + static_cast<std::uint64_t>(index))();
 }
 
 // Where actor `index` of `count` stands: its head centre's offset from the plate's centre, as a fraction of
@@ -427,7 +413,7 @@ SynthResult synthesise_shot(compute::Context& context, const SynthOptions& optio
       pose.translation[0] += s * (offsets[1] - offsets[0]) * camera.width * motion.rest_translation[2] / camera.fx;
     }
 
-    auto rng = generator(seed, 0x1de);
+    auto rng = random_stream(seed, 0x1de);
     std::normal_distribution<float> mode(0.0f, rig.identity_weight_stddev);
     actor.coefficients.identity.resize(modes);
     for (float& a : actor.coefficients.identity) a = mode(rng);

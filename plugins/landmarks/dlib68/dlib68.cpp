@@ -196,14 +196,25 @@ int predict(void* instance, const facelab_image* image, const facelab_box* box, 
         previous ? box_from_points(previous) : std::array<double, 4>{box->x0, box->y0, box->x1, box->y1};
     if (!(b[2] > b[0]) || !(b[3] > b[1])) return fail(self->host, "an empty box", FACELAB_BAD_ARGUMENT);
     const int s = upsample_factor(*self, *image);
-    const auto img = enlarged(*image, s);
-    const dlib::rectangle rect(std::lround(b[0] * s), std::lround(b[1] * s), std::lround(b[2] * s) - 1,
-                               std::lround(b[3] * s) - 1);
+    // Only the box and a margin are enlarged: the regression trees sample close to the box, and enlarging
+    // a whole 1080p frame costs a hundred times the prediction itself.
+    const double margin = 0.5 * std::max(b[2] - b[0], b[3] - b[1]);
+    const int x0 = std::clamp(static_cast<int>(std::floor(b[0] - margin)), 0, static_cast<int>(image->width) - 1);
+    const int y0 = std::clamp(static_cast<int>(std::floor(b[1] - margin)), 0, static_cast<int>(image->height) - 1);
+    const int x1 = std::clamp(static_cast<int>(std::ceil(b[2] + margin)), x0 + 1, static_cast<int>(image->width));
+    const int y1 = std::clamp(static_cast<int>(std::ceil(b[3] + margin)), y0 + 1, static_cast<int>(image->height));
+    facelab_image crop = *image;
+    crop.rgb = image->rgb + static_cast<std::size_t>(y0) * image->row_stride + static_cast<std::size_t>(x0) * 3;
+    crop.width = static_cast<uint32_t>(x1 - x0);
+    crop.height = static_cast<uint32_t>(y1 - y0);
+    const auto img = enlarged(crop, s);
+    const dlib::rectangle rect(std::lround((b[0] - x0) * s), std::lround((b[1] - y0) * s),
+                               std::lround((b[2] - x0) * s) - 1, std::lround((b[3] - y0) * s) - 1);
     const dlib::full_object_detection shape = self->predictor(img, rect);
     for (int i = 0; i < kPoints; ++i) {
       const dlib::point p = shape.part(i);
-      points[2 * i] = static_cast<float>((p.x() + 0.5) / s);
-      points[2 * i + 1] = static_cast<float>((p.y() + 0.5) / s);
+      points[2 * i] = static_cast<float>((p.x() + 0.5) / s + x0);
+      points[2 * i + 1] = static_cast<float>((p.y() + 0.5) / s + y0);
       // The regression trees give no per-point confidence: every point is as good as the face.
       confidence[i] = 1.0f;
     }

@@ -92,12 +92,17 @@ int run(int argc, char** argv) {
   for (int k = 0; k < init_options.max_keyframes; ++k)
     keyframes.push_back(performance.frames[k * (kFrames - 1) / (init_options.max_keyframes - 1)]);
 
-  std::vector<double> guess_ms, keyframe_ms, track_ms, worst_rotation;
+  std::vector<double> guess_ms, visibility_ms, keyframe_ms, track_ms, worst_rotation;
   for (int round = 0; round < kRuns; ++round) {
     for (const LandmarkObservation& frame : keyframes) {
       Stopwatch watch;
       init.first_guess(frame);
       guess_ms.push_back(watch.elapsed_ms());
+    }
+    for (const Pose& pose : performance.poses) {
+      Stopwatch watch;
+      init.visible(pose, std::vector<double>(rig.expression_count(), 0.0));
+      visibility_ms.push_back(watch.elapsed_ms());
     }
     init.set_identity({});
     Stopwatch keyframe_watch;
@@ -119,11 +124,12 @@ int run(int argc, char** argv) {
                      {"identity_modes", kIdentityModes}, {"landmarks", 68}});
   report.set("method", "synthetic iBUG-68 landmarks (projected rig vertices, 0.3 px noise, 640x480, yaw -30..30 "
                        "deg over " + std::to_string(kFrames) + " frames), " + std::to_string(kRuns) +
-                       " rounds; keyframe_ms = joint solve of " + std::to_string(keyframes.size()) +
-                       " keyframes (incl. PnP and " + std::to_string(init_options.visibility_rounds) +
-                       " visibility rounds) / keyframes; frame_ms = track() from the previous frame (one "
-                       "visibility evaluation of the whole mesh + " +
-                       std::to_string(init_options.frame_iterations) + " iterations), single thread");
+                       " rounds; keyframe_per_frame = the joint solve of " + std::to_string(keyframes.size()) +
+                       " keyframes with the identity (PnP and " + std::to_string(init_options.visibility_rounds) +
+                       " visibility rounds included) / keyframes; track_per_frame = track() from the previous "
+                       "frame (one visibility evaluation + up to " + std::to_string(init_options.frame_iterations) +
+                       " iterations); visibility = deforming the whole mesh and the Embree refit and queries; "
+                       "single thread");
   report.set("load_average_1min", {{"before", load_before}, {"after", load_average()}});
   const auto row = [&](const std::string& name, const std::vector<double>& samples) {
     const Timing t = summarise(samples);
@@ -131,6 +137,7 @@ int run(int argc, char** argv) {
                     {"runs", t.runs}});
   };
   row("pnp_first_guess", guess_ms);
+  row("visibility", visibility_ms);
   row("keyframe_per_frame", keyframe_ms);
   row("track_per_frame", track_ms);
   report.set("worst_rotation_error_deg", *std::max_element(worst_rotation.begin(), worst_rotation.end()));

@@ -36,3 +36,8 @@ add_dependencies(test_faces_tracks_synth mediapipe478)
 
 facelab_add_test(test_faces_landmark_init SOURCES test_landmark_init.cpp
   LIBS facelab_landmark_init facelab_render facelab_rig LABELS rig integration)
+facelab_add_test(test_faces_landmark_init_synth SOURCES test_landmark_init_synth.cpp
+  LIBS facelab_landmark_init facelab_faces facelab_render facelab_rig LABELS rig integration)
+target_compile_definitions(test_faces_landmark_init_synth PRIVATE
+  FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins")
+add_dependencies(test_faces_landmark_init_synth dlib68)

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "facelab/error.h"
+#include "facelab/landmark_embedding.h"
 #include "facelab/landmark_init.h"
 #include "facelab/rig.h"
 #include "facelab/rig_eval.h"
@@ -127,6 +128,7 @@ void expect_recovered(double yaw_deg, Actor actor) {
   }
   LandmarkInitOptions options;
   options.solve_identity = actor == Actor::kUnknown;
+  options.landmark_sigma_px = kNoisePx;  // the MAP weighting for the noise these landmarks have
   LandmarkInitializer init = initializer(options);
   if (actor == Actor::kKnown) init.set_identity(identity);
   const LandmarkInitResult result = init.run(frames);
@@ -235,8 +237,8 @@ TEST(LandmarkInit, PointsWithoutConfidenceAreNotUsed) {
   for (int point = 48; point < 68; ++point) frame.confidence[point] = 0.1f;  // the mouth
   const LandmarkFrameInit solved = initializer().solve_keyframes({frame})[0];
   ASSERT_EQ(solved.status, FrameStatus::kOk);
-  EXPECT_EQ(solved.landmarks_used, 48);
   EXPECT_TRUE(std::all_of(solved.used.begin(), solved.used.end(), [](int p) { return p < 48; }));
+  EXPECT_GE(solved.landmarks_used, 40);  // the rest of the face, but for a few the lids and nose hide
 }
 
 TEST(LandmarkInit, WrongPointCountIsAUsageErrorNamingTheFrame) {
@@ -247,6 +249,64 @@ TEST(LandmarkInit, WrongPointCountIsAUsageErrorNamingTheFrame) {
   const Error error = test::capture_error([&] { initializer().run({frame}); });
   EXPECT_EQ(error.kind(), ErrorKind::kUsage);
   EXPECT_EQ(error.frame_number(), 17);
+}
+
+TEST(LandmarkInit, JawPointsSlidingAlongTheirContourStillRecoverThePose) {
+  std::mt19937 random(17);
+  const std::vector<double> identity = random_identity(random);
+  // Frontal, so that the jaw points are in sight: a hidden one observed where it projects (not on the
+  // silhouette, where a detector puts it) would slide to a silhouette candidate away from that point.
+  const Truth truth = random_truth(random, 0);
+  LandmarkInitOptions options;
+  options.solve_identity = false;
+  options.landmark_sigma_px = kNoisePx;
+  LandmarkInitializer init(rig(), camera(), LandmarkCorrespondence::from_vertex_set(rig(), "ibug68", "jaw"), options);
+  init.set_identity(identity);
+  // Each contour list starts at the landmark's own vertex, so the nearest candidate is (near) the true point.
+  const LandmarkFrameInit solved = init.solve_keyframes({observe(truth, identity, 1, random)})[0];
+  ASSERT_EQ(solved.status, FrameStatus::kOk);
+  EXPECT_LE(rotation_error_deg(solved.pose, truth.pose), 3.0);
+  EXPECT_LE(translation_error(solved.pose, truth.pose), 1.0);
+  EXPECT_LE(solved.reprojection_error_px, 1.5);
+  EXPECT_GE(std::count_if(solved.used.begin(), solved.used.end(), [](int p) { return p <= 16; }), 15);
+}
+
+TEST(LandmarkInit, JawContourTheRigLacksIsAValidationErrorNamingTheKey) {
+  const Error error = test::capture_error([] { LandmarkCorrespondence::from_vertex_set(rig(), "ibug68", "chin"); });
+  EXPECT_EQ(error.kind(), ErrorKind::kValidation);
+  EXPECT_EQ(error.key_name(), "contours.chin");
+}
+
+TEST(LandmarkInit, EmbeddedSurfacePointAtATriangleCornerProjectsAsThatVertex) {
+  const int vertex = rig().landmarks.at("ibug68")[30];  // the nose tip
+  int triangle = 0;
+  while (rig().triangles[3 * triangle + 1] != vertex) ++triangle;
+  LandmarkEmbedding embedding;
+  embedding.layout = "nose_tip";
+  EmbeddedPoint point;
+  point.triangle = triangle;
+  point.barycentrics = {1.0f, 0.0f};  // (b1, b2) of the 2nd and 3rd corner
+  embedding.points = {point};
+  LandmarkCorrespondence by_vertex;
+  by_vertex.layout = "nose_tip";
+  by_vertex.anchors = {LandmarkAnchor::vertex(vertex)};
+  std::mt19937 random(19);
+  const Truth truth = random_truth(random, 20);
+  const auto embedded = LandmarkInitializer(rig(), camera(), LandmarkCorrespondence::from_embedding(embedding))
+                            .project(truth.pose, truth.weights);
+  const auto expected = LandmarkInitializer(rig(), camera(), by_vertex).project(truth.pose, truth.weights);
+  EXPECT_NEAR(embedded[0][0], expected[0][0], 1e-9);
+  EXPECT_NEAR(embedded[0][1], expected[0][1], 1e-9);
+}
+
+TEST(LandmarkInit, AnchorOnATriangleTheRigLacksIsAUsageError) {
+  LandmarkCorrespondence correspondence;
+  correspondence.layout = "one";
+  LandmarkAnchor anchor;
+  anchor.triangle = rig().triangle_count();
+  correspondence.anchors = {anchor};
+  const Error error = test::capture_error([&] { LandmarkInitializer(rig(), camera(), correspondence); });
+  EXPECT_EQ(error.kind(), ErrorKind::kUsage);
 }
 
 // Central differences of the solver's full residual vector (reprojection, sparsity, mouthClose ≤ jawOpen,

@@ -38,8 +38,11 @@ struct LandmarkCorrespondence {
   std::vector<int> rigid;
 
   // Every point at the vertex rig.landmarks[set] names; for "ibug68" the rigid subset is upstream's
-  // [0, 36, 39, 42, 45, 16, 28, 31, 35]. Error(kValidation) naming the rig when the set is absent.
-  static LandmarkCorrespondence from_vertex_set(const Rig& rig, const std::string& set);
+  // [0, 36, 39, 42, 45, 16, 28, 31, 35], and with `jaw_contour` ("jaw") its jaw points 0–16 are slots of
+  // that contour instead, for detectors that put them on the silhouette (dlib). Error(kValidation) naming
+  // the rig when the set or the contour is absent.
+  static LandmarkCorrespondence from_vertex_set(const Rig& rig, const std::string& set,
+                                                const std::string& jaw_contour = {});
   // The points of a calibrated embedding (landmark_embedding.h), with the same rigid subset for ibug68.
   static LandmarkCorrespondence from_embedding(const LandmarkEmbedding& embedding);
 };
@@ -60,7 +63,11 @@ struct LandmarkInitOptions {
   double sparsity = 2.0;           // λ of the (smoothed) L1 term on the weights, px² per unit weight
   double sparsity_smoothing = 0.02;  // ε of the smooth L1 √(w² + ε²) − ε
   double mouth_close_penalty = 100.0;  // px per unit of mouthClose above jawOpen
-  double identity_prior = 1.0;     // scale of ½‖α‖²/σ², in px²
+  // The detectors' typical error against the rig's points, in px: the identity prior ½‖α‖²/σ_id² is
+  // weighed against the landmarks as in a MAP estimate with N(0, σ²) per coordinate (weight σ² in px²).
+  // Too small, and the identity absorbs the detector's systematic error as a change of the face's size
+  // (which trades exactly against its distance).
+  double landmark_sigma_px = 3.0;
   int max_keyframes = 4;           // keyframes solved jointly for the identity (evenly spread)
   int visibility_rounds = 3;       // keyframe solves, visibility re-evaluated before each
   int keyframe_iterations = 100;

@@ -15,7 +15,6 @@
 #include "facelab/error.h"
 #include "facelab/landmark_embedding.h"
 #include "facelab/rig.h"
-#include "facelab/rig_eval.h"
 #include "facelab/vertex_visibility.h"
 
 namespace facelab {
@@ -196,7 +195,8 @@ LandmarkCorrespondence LandmarkCorrespondence::from_embedding(const LandmarkEmbe
   return correspondence;
 }
 
-LandmarkCorrespondence LandmarkCorrespondence::from_vertex_set(const Rig& rig, const std::string& set) {
+LandmarkCorrespondence LandmarkCorrespondence::from_vertex_set(const Rig& rig, const std::string& set,
+                                                               const std::string& jaw_contour) {
   const auto found = rig.landmarks.find(set);
   if (found == rig.landmarks.end())
     throw Error(ErrorKind::kValidation, "the rig has no landmark set '" + set + "'")
@@ -204,7 +204,19 @@ LandmarkCorrespondence LandmarkCorrespondence::from_vertex_set(const Rig& rig, c
   LandmarkCorrespondence correspondence;
   correspondence.layout = set;
   for (int id : found->second) correspondence.anchors.push_back(LandmarkAnchor::vertex(id));
-  if (set == "ibug68" && found->second.size() == 68) correspondence.rigid = ibug68_rigid_points();
+  const bool ibug68 = set == "ibug68" && found->second.size() == 68;
+  if (ibug68) correspondence.rigid = ibug68_rigid_points();
+  if (!jaw_contour.empty()) {
+    const auto contour = rig.contours.find(jaw_contour);
+    if (!ibug68 || contour == rig.contours.end() || contour->second.size() != 17)
+      throw Error(ErrorKind::kValidation, "jaw contour '" + jaw_contour + "' needs the ibug68 set and 17 contour "
+                                          "lists in the rig")
+          .file(rig.source.string()).key("contours." + jaw_contour);
+    for (int k = 0; k < 17; ++k) {
+      correspondence.anchors[k].contour = jaw_contour;
+      correspondence.anchors[k].slot = k;
+    }
+  }
   return correspondence;
 }
 
@@ -218,6 +230,8 @@ struct LandmarkInitializer::State {
   std::vector<std::vector<PointBasis>> candidates;  // per point: 1 for a surface point, the contour's list
   std::vector<double> identity;
   std::unique_ptr<VertexVisibility> visibility;
+  mutable std::vector<float> base;  // neutral + identity deltas · base_identity, for visibility
+  mutable std::vector<double> base_identity;
 
   PointBasis basis_at(const std::array<int, 3>& vertices, const std::array<double, 3>& barycentrics) const {
     PointBasis basis;
@@ -260,14 +274,37 @@ struct LandmarkInitializer::State {
     return uv;
   }
 
-  // Which rig vertices the camera sees at a pose and weights: the whole mesh deformed, then Embree.
+  // Which rig vertices the camera sees at a pose and weights: the whole mesh deformed, then Embree. The
+  // identity is folded into a cached base mesh and only non-zero weights are added (the L1 term keeps most
+  // at their bound 0), which makes this a few ms rather than a full rig evaluation.
   std::vector<std::uint8_t> vertices_visible(const Pose& pose, const std::vector<double>& weights,
                                              const std::vector<int>& vertices) const {
-    RigCoefficients coefficients;
-    coefficients.expressions.assign(weights.begin(), weights.end());
-    coefficients.identity.assign(identity.begin(), identity.end());
-    const RigEvaluation evaluation = evaluate_rig_twin(*rig, modes, coefficients, pose, camera);
-    visibility->update(evaluation.camera_positions);
+    if (base_identity != identity || base.empty()) {
+      base.assign(rig->neutral.begin(), rig->neutral.end());
+      const std::size_t stride = base.size();
+      for (int m = 0; m < modes; ++m) {
+        const float a = static_cast<float>(identity[m]);
+        if (a == 0) continue;
+        const float* delta = rig->identity_deltas.data() + m * stride;
+        for (std::size_t i = 0; i < stride; ++i) base[i] += a * delta[i];
+      }
+      base_identity = identity;
+    }
+    std::vector<float> positions = base;
+    const std::size_t stride = positions.size();
+    for (int e = 0; e < std::min<int>(expressions, static_cast<int>(weights.size())); ++e) {
+      const float w = static_cast<float>(weights[e]);
+      if (w == 0) continue;
+      const float* delta = rig->expression_deltas.data() + e * stride;
+      for (std::size_t i = 0; i < stride; ++i) positions[i] += w * delta[i];
+    }
+    const Mat3 r = pose.matrix();
+    for (std::size_t v = 0; v < stride; v += 3) {
+      const float x = positions[v], y = positions[v + 1], z = positions[v + 2];
+      for (int c = 0; c < 3; ++c)
+        positions[v + c] = static_cast<float>(r[c][0] * x + r[c][1] * y + r[c][2] * z + pose.translation[c]);
+    }
+    visibility->update(positions);
     return visibility->visible(vertices);
   }
 
@@ -276,10 +313,11 @@ struct LandmarkInitializer::State {
            std::isfinite(frame.points[2 * point + 1]);
   }
 
-  // The points a solve from `estimate` uses: confident, visible there, and for a contour slot the visible
-  // candidate nearest the observed point.
+  // The points a solve from `estimate` uses: confident, visible there, and for a contour slot (unless
+  // `contours` is off) the visible candidate nearest the observed point.
   std::vector<std::pair<int, const PointBasis*>> usable(const LandmarkObservation& frame,
-                                                        const LandmarkFrameInit& estimate) const {
+                                                        const LandmarkFrameInit& estimate,
+                                                        bool contours = true) const {
     std::vector<int> vertices;
     for (const auto& list : candidates)
       for (const PointBasis& basis : list) vertices.push_back(basis.visibility_vertex);
@@ -289,8 +327,9 @@ struct LandmarkInitializer::State {
     for (std::size_t point = 0; point < candidates.size(); ++point) {
       const PointBasis* best = nullptr;
       double best_distance = INFINITY;
+      const bool slides = candidates[point].size() > 1 || !correspondence.anchors[point].contour.empty();
       for (const PointBasis& basis : candidates[point]) {
-        if (!seen[next++] || !confident(frame, static_cast<int>(point))) continue;
+        if (!seen[next++] || !confident(frame, static_cast<int>(point)) || (slides && !contours)) continue;
         const auto uv = pixel(basis, estimate.pose, estimate.weights);
         const double d = std::hypot(uv[0] - frame.points[2 * point], uv[1] - frame.points[2 * point + 1]);
         if (d < best_distance) best_distance = d, best = &basis;
@@ -339,9 +378,13 @@ struct LandmarkInitializer::State {
     result.status = FrameStatus::kOk;
   }
 
-  ceres::Solver::Options solver_options(int iterations) const {
+  // `joint`: several keyframes coupled only through the identity, whose normal equations are mostly zero:
+  // sparse Cholesky was 2.3x faster than dense on four ICT keyframes (bench_landmark_init).
+  ceres::Solver::Options solver_options(int iterations, bool joint) const {
     ceres::Solver::Options solver;
     solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    if (joint && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE))
+      solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     solver.max_num_iterations = iterations;
     solver.logging_type = ceres::SILENT;
     solver.num_threads = 1;
@@ -478,7 +521,8 @@ std::vector<double> LandmarkInitializer::residuals(const LandmarkObservation& fr
   alpha.resize(s.modes, 0.0);
   ceres::Problem problem;
   s.add_frame(problem, frame, s.usable(frame, estimate), pose, weights.data(), alpha.data(), false);
-  problem.AddResidualBlock(new IdentityPriorCost(s.modes, s.options.identity_prior, s.rig->identity_weight_stddev),
+  problem.AddResidualBlock(new IdentityPriorCost(s.modes, s.options.landmark_sigma_px * s.options.landmark_sigma_px,
+                                                      s.rig->identity_weight_stddev),
                            nullptr, alpha.data());
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.parameter_blocks = {pose, weights.data(), alpha.data()};
@@ -565,17 +609,20 @@ std::vector<LandmarkFrameInit> LandmarkInitializer::solve_keyframes(const std::v
     bool any = false;
     for (std::size_t k = 0; k < keyframes.size(); ++k) {
       if (results[k].status != FrameStatus::kOk) continue;
-      used[k] = s.usable(keyframes[k], results[k]);
+      // The nearest contour candidate is only meaningful near the answer: the first round (from PnP) fits
+      // the fixed points alone, as long as there are later rounds.
+      used[k] = s.usable(keyframes[k], results[k], round > 0 || s.options.visibility_rounds < 2);
       s.add_frame(problem, keyframes[k], used[k], poses[k].data(), weights[k].data(),
                   s.options.solve_identity && s.modes > 0 ? identity.data() : nullptr, true);
       any = true;
     }
     if (!any) break;
     if (s.options.solve_identity && s.modes > 0)
-      problem.AddResidualBlock(new IdentityPriorCost(s.modes, s.options.identity_prior, s.rig->identity_weight_stddev),
+      problem.AddResidualBlock(new IdentityPriorCost(s.modes, s.options.landmark_sigma_px * s.options.landmark_sigma_px,
+                                                      s.rig->identity_weight_stddev),
                                nullptr, identity.data());
     ceres::Solver::Summary summary;
-    ceres::Solve(s.solver_options(s.options.keyframe_iterations), &problem, &summary);
+    ceres::Solve(s.solver_options(s.options.keyframe_iterations, keyframes.size() > 1), &problem, &summary);
     if (s.options.solve_identity) s.identity = identity;
     for (std::size_t k = 0; k < keyframes.size(); ++k) {
       if (results[k].status != FrameStatus::kOk) continue;
@@ -605,7 +652,7 @@ LandmarkFrameInit LandmarkInitializer::track(const LandmarkObservation& frame, c
   ceres::Problem problem;
   s.add_frame(problem, frame, used, pose, result.weights.data(), nullptr, true);
   ceres::Solver::Summary summary;
-  ceres::Solve(s.solver_options(s.options.frame_iterations), &problem, &summary);
+  ceres::Solve(s.solver_options(s.options.frame_iterations, false), &problem, &summary);
   result.pose = pose_from_array(pose);
   s.finish(result, frame, used);
   return result;

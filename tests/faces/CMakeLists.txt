@@ -41,3 +41,10 @@ facelab_add_test(test_faces_landmark_init_synth SOURCES test_landmark_init_synth
 target_compile_definitions(test_faces_landmark_init_synth PRIVATE
   FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins")
 add_dependencies(test_faces_landmark_init_synth dlib68)
+
+facelab_add_test(test_faces_landmark_embedding SOURCES test_landmark_embedding.cpp
+  LIBS facelab_landmark_embedding LABELS rig)
+facelab_add_test(test_faces_landmark_calibration SOURCES test_landmark_embedding_calibration.cpp
+  LIBS facelab_landmark_embedding facelab_faces LABELS rig integration)
+target_compile_definitions(test_faces_landmark_calibration PRIVATE FACELAB_TEST_PLUGIN_DIR="$<TARGET_FILE_DIR:dlib68>")
+add_dependencies(test_faces_landmark_calibration dlib68 mediapipe478)

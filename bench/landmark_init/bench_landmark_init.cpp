@@ -22,19 +22,6 @@ constexpr int kFrames = 48;
 constexpr int kRuns = 5;
 constexpr double kPi = 3.14159265358979323846;
 
-std::string argument(int argc, char** argv, const std::string& name, const std::string& fallback) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (argv[i] == name) return argv[i + 1];
-  return fallback;
-}
-
-double load_average() {
-  std::ifstream in("/proc/loadavg");
-  double load = -1;
-  in >> load;
-  return load;
-}
-
 struct Performance {
   std::vector<Pose> poses;
   std::vector<LandmarkObservation> frames;

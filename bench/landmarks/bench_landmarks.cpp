@@ -31,19 +31,6 @@ constexpr int kMinRuns = 5, kMaxRuns = 40;
 constexpr double kBudgetMs = 4000;    // per measured case, after kMinRuns
 constexpr double kTrackingTargetMs = 15.0;
 
-std::string argument(int argc, char** argv, const std::string& name, const std::string& fallback) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (argv[i] == name) return argv[i + 1];
-  return fallback;
-}
-
-double load_average() {
-  std::ifstream in("/proc/loadavg");
-  double load = -1;
-  in >> load;
-  return load;
-}
-
 struct Frame {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgb;

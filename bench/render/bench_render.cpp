@@ -32,19 +32,6 @@ constexpr int kRuns = 25;
 constexpr double kRasterTargetMs = 15.0;
 constexpr double kWholeTargetMs = 30.0;
 
-std::string argument(int argc, char** argv, const std::string& name, const std::string& fallback) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (argv[i] == name) return argv[i + 1];
-  return fallback;
-}
-
-double load_average() {
-  std::ifstream in("/proc/loadavg");
-  double load = -1;
-  in >> load;
-  return load;
-}
-
 // The machine's CPU time so far from /proc/stat: (all, steal). Steal is time the hypervisor gave to other
 // guests; with the load average it says how much of the machine this run had.
 std::pair<double, double> cpu_ticks() {

@@ -26,12 +26,6 @@ constexpr int kIdentityModes = 50;
 constexpr int kWarmup = 5;
 constexpr int kRuns = 30;
 
-std::string argument(int argc, char** argv, const std::string& name, const std::string& fallback) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (argv[i] == name) return argv[i + 1];
-  return fallback;
-}
-
 // Sums a buffer with wide loads, one partial sum per work-item: the device's streaming read rate.
 const char* kReadKernel = R"(
 __kernel void read_bandwidth(__global const float16* data, int per_item, __global float* sums) {
@@ -130,13 +124,6 @@ double max_abs_diff(const std::vector<float>& a, const std::vector<float>& b) {
 }
 
 // The 1-minute load average before and after: this machine is shared, and the figures mean most when low.
-double load_average() {
-  std::ifstream in("/proc/loadavg");
-  double load = -1;
-  in >> load;
-  return load;
-}
-
 int run(int argc, char** argv) {
   const double load_before = load_average();
   const std::string rig_path = argument(argc, argv, "--rig", "assets/ict-facekit/rig.json");

@@ -23,22 +23,8 @@ constexpr int kParseRuns = 3;
 constexpr int kCachedRuns = 5;
 constexpr double kCachedTargetMs = 300;
 
-std::string argument(int argc, char** argv, const std::string& name, const std::string& fallback) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (argv[i] == name) return argv[i + 1];
-  return fallback;
-}
-
 json::Value timing_row(const std::string& name, const Timing& t) {
   return {{"case", name}, {"median_ms", t.median_ms}, {"min_ms", t.min_ms}, {"runs", t.runs}};
-}
-
-// The 1-minute load average when the run started: on a shared build machine, the context of every figure.
-double load_average() {
-  std::ifstream in("/proc/loadavg");
-  double one_minute = -1;
-  in >> one_minute;
-  return one_minute;
 }
 
 double openmesh_neutral_ms(const fs::path& neutral) {

@@ -113,10 +113,19 @@ int run_main(const char* name, int (*run)(int, char**), int argc, char** argv) {
   }
 }
 
-std::filesystem::path report_dir(int argc, char** argv) {
+std::string argument(int argc, char** argv, const std::string& name, const std::string& fallback) {
   for (int i = 1; i + 1 < argc; ++i)
-    if (std::string(argv[i]) == "--out") return argv[i + 1];
-  return "bench/reports";
+    if (argv[i] == name) return argv[i + 1];
+  return fallback;
 }
+
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double load = -1;
+  in >> load;
+  return load;
+}
+
+std::filesystem::path report_dir(int argc, char** argv) { return argument(argc, argv, "--out", "bench/reports"); }
 
 }  // namespace facelab::bench

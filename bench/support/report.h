@@ -50,6 +50,12 @@ class Report {
 // A benchmark's main: runs `run` and turns an exception into a message and exit code 1.
 int run_main(const char* name, int (*run)(int, char**), int argc, char** argv);
 
+// The value after `name` ("--rig") in argv, else `fallback`.
+std::string argument(int argc, char** argv, const std::string& name, const std::string& fallback);
+
+// The 1-minute load average (/proc/loadavg), recorded in reports: figures from a busy machine read differently.
+double load_average();
+
 // The report folder: argv "--out DIR" if given, else "bench/reports" relative to the current folder.
 std::filesystem::path report_dir(int argc, char** argv);
 

@@ -48,3 +48,10 @@ facelab_add_test(test_faces_landmark_calibration SOURCES test_landmark_embedding
   LIBS facelab_landmark_embedding facelab_faces LABELS rig integration)
 target_compile_definitions(test_faces_landmark_calibration PRIVATE FACELAB_TEST_PLUGIN_DIR="$<TARGET_FILE_DIR:dlib68>")
 add_dependencies(test_faces_landmark_calibration dlib68 mediapipe478)
+
+facelab_add_test(test_faces_landmark_init_mediapipe SOURCES test_landmark_init_mediapipe.cpp
+  LIBS facelab_landmark_init facelab_landmark_embedding facelab_faces facelab_render facelab_rig
+  LABELS rig integration)
+target_compile_definitions(test_faces_landmark_init_mediapipe PRIVATE
+  FACELAB_TEST_PLUGIN_DIR="$<TARGET_FILE_DIR:mediapipe478>")
+add_dependencies(test_faces_landmark_init_mediapipe mediapipe478)

@@ -57,14 +57,6 @@ Performance synthetic_performance(const Rig& rig, const Intrinsics& camera) {
   return performance;
 }
 
-double rotation_error_deg(const Pose& a, const Pose& b) {
-  const Mat3 ra = a.matrix(), rb = b.matrix();
-  double trace = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) trace += ra[i][j] * rb[i][j];
-  return std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / kPi;
-}
-
 int run(int argc, char** argv) {
   const double load_before = load_average();
   RigLoadOptions options;
@@ -101,7 +93,7 @@ int run(int argc, char** argv) {
       Stopwatch watch;
       previous = init.track(frame, previous);
       track_ms.push_back(watch.elapsed_ms());
-      worst = std::max(worst, rotation_error_deg(previous.pose, performance.poses[frame.frame - 1]));
+      worst = std::max(worst, rotation_difference_deg(previous.pose, performance.poses[frame.frame - 1]));
     }
     worst_rotation.push_back(worst);
   }

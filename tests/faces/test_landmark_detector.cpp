@@ -1,6 +1,8 @@
 // LandmarkDetector: the C++ side of a landmark plugin instance (test plugin: plugins/test_detector.c).
 #include <gtest/gtest.h>
 
+#include "support/test_support.h"
+
 #include <functional>
 #include <vector>
 
@@ -20,16 +22,6 @@ struct Picture {
   std::vector<std::uint8_t> rgb = std::vector<std::uint8_t>(64 * 48 * 3, 128);
   RgbImageView view() const { return {64, 48, 64 * 3, rgb.data()}; }
 };
-
-Error failure_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no facelab::Error thrown";
-  return Error(ErrorKind::kInternal, "none");
-}
 
 TEST(LandmarkDetector, ReturnsThePluginsBoxes) {
   LandmarkDetector d(test_host(), "test_good");
@@ -73,12 +65,12 @@ TEST(LandmarkDetector, PassesThePreviousPointsInTrackingMode) {
 TEST(LandmarkDetector, RefusesPreviousPointsOfAnotherLayout) {
   LandmarkDetector d(test_host(), "test_good");
   const std::vector<float> previous(136, 0.0f);
-  EXPECT_EQ(failure_of([&] { d.predict(Picture().view(), FaceBox{1, 2, 11, 22, 1}, &previous); }).kind(),
+  EXPECT_EQ(test::capture_error([&] { d.predict(Picture().view(), FaceBox{1, 2, 11, 22, 1}, &previous); }).kind(),
             ErrorKind::kUsage);
 }
 
 TEST(LandmarkDetector, CreateFailureIsAPluginErrorWithThePluginsText) {
-  const Error e = failure_of([] { LandmarkDetector(test_host(), "test_good", {{"mode", "fail_create"}}); });
+  const Error e = test::capture_error([] { LandmarkDetector(test_host(), "test_good", {{"mode", "fail_create"}}); });
   EXPECT_EQ(e.kind(), ErrorKind::kPlugin);
   EXPECT_NE(std::string(e.what()).find("'test_good'"), std::string::npos) << e.what();
   EXPECT_NE(std::string(e.what()).find("asked to fail in create"), std::string::npos) << e.what();
@@ -86,7 +78,7 @@ TEST(LandmarkDetector, CreateFailureIsAPluginErrorWithThePluginsText) {
 
 TEST(LandmarkDetector, DetectFailureIsAPluginErrorWithThePluginsText) {
   LandmarkDetector d(test_host(), "test_good", {{"mode", "fail_detect"}});
-  const Error e = failure_of([&] { d.detect(Picture().view()); });
+  const Error e = test::capture_error([&] { d.detect(Picture().view()); });
   EXPECT_EQ(e.kind(), ErrorKind::kPlugin);
   EXPECT_NE(std::string(e.what()).find("detect failed"), std::string::npos) << e.what();
   EXPECT_NE(std::string(e.what()).find("asked to fail in detect"), std::string::npos) << e.what();

@@ -73,14 +73,6 @@ LandmarkObservation observe(const Truth& truth, const std::vector<double>& ident
   return observation;
 }
 
-double rotation_error_deg(const Pose& a, const Pose& b) {
-  const Mat3 ra = a.matrix(), rb = b.matrix();
-  double trace = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) trace += ra[i][j] * rb[i][j];
-  return std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / kPi;
-}
-
 double translation_error(const Pose& a, const Pose& b) {
   return std::hypot(a.translation[0] - b.translation[0], a.translation[1] - b.translation[1],
                     a.translation[2] - b.translation[2]);
@@ -136,7 +128,7 @@ void expect_recovered(double yaw_deg, Actor actor) {
   for (int f = 0; f < 3; ++f) {
     const LandmarkFrameInit& solved = result.frames[f];
     ASSERT_EQ(solved.status, FrameStatus::kOk) << "frame " << f + 1;
-    const double rotation = rotation_error_deg(solved.pose, truths[f].pose);
+    const double rotation = rotation_difference_deg(solved.pose, truths[f].pose);
     const FaceExtent truth = face_extent(truths[f].pose, identity);
     const FaceExtent estimate = face_extent(solved.pose, result.identity);
     const double scale = truth.size / estimate.size;
@@ -176,9 +168,9 @@ TEST(LandmarkInit, FirstGuessFromTheRigidPointsIsNearTheTruth) {
   const Truth truth = random_truth(random, 60);
   const LandmarkFrameInit guess = initializer().first_guess(observe(truth, random_identity(random), 1, random));
   ASSERT_EQ(guess.status, FrameStatus::kOk);
-  std::cout << "PnP on the neutral: rotation error " << rotation_error_deg(guess.pose, truth.pose) << " deg\n";
+  std::cout << "PnP on the neutral: rotation error " << rotation_difference_deg(guess.pose, truth.pose) << " deg\n";
   // The neutral is not the actor and the expression is unknown: near enough for Ceres to start from.
-  EXPECT_LE(rotation_error_deg(guess.pose, truth.pose), 10.0);
+  EXPECT_LE(rotation_difference_deg(guess.pose, truth.pose), 10.0);
   EXPECT_LE(translation_error(guess.pose, truth.pose), 5.0);
 }
 
@@ -227,7 +219,7 @@ TEST(LandmarkInit, FrameWithoutLandmarksIsNoFaceAndTheOthersStillSolve) {
   EXPECT_EQ(result.frames[1].status, FrameStatus::kNoFace);
   for (int f : {0, 2}) {
     ASSERT_EQ(result.frames[f].status, FrameStatus::kOk);
-    EXPECT_LE(rotation_error_deg(result.frames[f].pose, truths[f].pose), 3.0);
+    EXPECT_LE(rotation_difference_deg(result.frames[f].pose, truths[f].pose), 3.0);
   }
 }
 
@@ -265,7 +257,7 @@ TEST(LandmarkInit, JawPointsSlidingAlongTheirContourStillRecoverThePose) {
   // Each contour list starts at the landmark's own vertex, so the nearest candidate is (near) the true point.
   const LandmarkFrameInit solved = init.solve_keyframes({observe(truth, identity, 1, random)})[0];
   ASSERT_EQ(solved.status, FrameStatus::kOk);
-  EXPECT_LE(rotation_error_deg(solved.pose, truth.pose), 3.0);
+  EXPECT_LE(rotation_difference_deg(solved.pose, truth.pose), 3.0);
   EXPECT_LE(translation_error(solved.pose, truth.pose), 1.0);
   EXPECT_LE(solved.reprojection_error_px, 1.5);
   EXPECT_GE(std::count_if(solved.used.begin(), solved.used.end(), [](int p) { return p <= 16; }), 15);

@@ -22,16 +22,7 @@
 namespace facelab {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kFrames = 4;
-
-double rotation_error_deg(const Pose& a, const Pose& b) {
-  const Mat3 ra = a.matrix(), rb = b.matrix();
-  double trace = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) trace += ra[i][j] * rb[i][j];
-  return std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / kPi;
-}
 
 double lateral_error(const Pose& a, const Pose& b) {
   return std::hypot(a.translation[0] - b.translation[0], a.translation[1] - b.translation[1]);
@@ -114,7 +105,7 @@ class MediapipeLandmarkInitOnSynthShot : public testing::Test {
     const Pose& truth = true_pose(f.frame);
     std::printf("%s frame %d: rotation error %.3f deg, across %.3f cm, depth %+.3f cm of %.1f, reprojection "
                 "mean %.3f px (RMS %.3f) over %d landmarks\n",
-                actor, f.frame, rotation_error_deg(f.pose, truth), lateral_error(f.pose, truth),
+                actor, f.frame, rotation_difference_deg(f.pose, truth), lateral_error(f.pose, truth),
                 f.pose.translation[2] - truth.translation[2], truth.translation[2], mean_reprojection_px(init, f),
                 f.reprojection_error_px, f.landmarks_used);
   }
@@ -137,7 +128,7 @@ TEST_F(MediapipeLandmarkInitOnSynthShot,
     print("known actor", init, f);
     const Pose& truth = true_pose(f.frame);
     const double position = std::hypot(lateral_error(f.pose, truth), f.pose.translation[2] - truth.translation[2]);
-    EXPECT_LE(rotation_error_deg(f.pose, truth), 3.0) << "frame " << f.frame;
+    EXPECT_LE(rotation_difference_deg(f.pose, truth), 3.0) << "frame " << f.frame;
     EXPECT_LE(position, 1.0) << "frame " << f.frame;
     EXPECT_LE(mean_reprojection_px(init, f), 1.5) << "frame " << f.frame;
   }
@@ -155,7 +146,7 @@ TEST_F(MediapipeLandmarkInitOnSynthShot,
     ASSERT_EQ(f.status, FrameStatus::kOk) << "frame " << f.frame;
     print("unknown actor", init, f);
     const Pose& truth = true_pose(f.frame);
-    EXPECT_LE(rotation_error_deg(f.pose, truth), 3.0) << "frame " << f.frame;
+    EXPECT_LE(rotation_difference_deg(f.pose, truth), 3.0) << "frame " << f.frame;
     EXPECT_LE(lateral_error(f.pose, truth), 1.0) << "frame " << f.frame;
     EXPECT_LE(mean_reprojection_px(init, f), 1.5) << "frame " << f.frame;
   }

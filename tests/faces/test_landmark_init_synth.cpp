@@ -18,16 +18,7 @@
 namespace facelab {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kFrames = 4;
-
-double rotation_error_deg(const Pose& a, const Pose& b) {
-  const Mat3 ra = a.matrix(), rb = b.matrix();
-  double trace = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) trace += ra[i][j] * rb[i][j];
-  return std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / kPi;
-}
 
 // The shot, its ground truth and dlib68's landmarks on every frame, made by the first test of the process
 // (in SetUp: scratch_dir() names the running test; ctest runs one test per process).
@@ -141,11 +132,11 @@ TEST_F(LandmarkInitOnSynthShot, KnownActorsPoseIsWithinThreeDegreesOneCentimetre
     ASSERT_EQ(f.status, FrameStatus::kOk) << "frame " << f.frame;
     const Pose& truth = true_pose(f.frame);
     const double depth = f.pose.translation[2] - truth.translation[2];
-    std::cout << "known actor frame " << f.frame << ": rotation error " << rotation_error_deg(f.pose, truth)
+    std::cout << "known actor frame " << f.frame << ": rotation error " << rotation_difference_deg(f.pose, truth)
               << " deg, across " << lateral_error(f.pose, truth) << " cm, depth " << depth << " cm of "
               << truth.translation[2] << ", reprojection " << f.reprojection_error_px << " px over "
               << f.landmarks_used << " landmarks\n";
-    EXPECT_LE(rotation_error_deg(f.pose, truth), 3.0) << "frame " << f.frame;
+    EXPECT_LE(rotation_difference_deg(f.pose, truth), 3.0) << "frame " << f.frame;
     EXPECT_LE(lateral_error(f.pose, truth), 1.0) << "frame " << f.frame;
     EXPECT_LE(std::abs(depth), 0.045 * truth.translation[2]) << "frame " << f.frame;
   }
@@ -158,11 +149,11 @@ TEST_F(LandmarkInitOnSynthShot, UnknownActorsRotationIsWithinThreeDegreesAndPosi
   for (const LandmarkFrameInit& f : result.frames) {
     ASSERT_EQ(f.status, FrameStatus::kOk) << "frame " << f.frame;
     const Pose& truth = true_pose(f.frame);
-    std::cout << "unknown actor frame " << f.frame << ": rotation error " << rotation_error_deg(f.pose, truth)
+    std::cout << "unknown actor frame " << f.frame << ": rotation error " << rotation_difference_deg(f.pose, truth)
               << " deg, across " << lateral_error(f.pose, truth) << " cm, depth "
               << f.pose.translation[2] - truth.translation[2] << " cm of " << truth.translation[2]
               << ", reprojection " << f.reprojection_error_px << " px over " << f.landmarks_used << " landmarks\n";
-    EXPECT_LE(rotation_error_deg(f.pose, truth), 3.0) << "frame " << f.frame;
+    EXPECT_LE(rotation_difference_deg(f.pose, truth), 3.0) << "frame " << f.frame;
     EXPECT_LE(lateral_error(f.pose, truth), 1.0) << "frame " << f.frame;
   }
 }

@@ -17,16 +17,6 @@ namespace facelab {
 namespace fs = std::filesystem;
 namespace {
 
-Error failure_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no facelab::Error thrown";
-  return Error(ErrorKind::kInternal, "none");
-}
-
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
 
 // Two frames of a 3-point 2D layout: two faces (one with an actor, one with a missing point), then none.
@@ -128,7 +118,7 @@ TEST(LandmarksFile, FindsAFrameByNumber) {
 TEST(LandmarksFile, WriteRefusesAFaceWithTheWrongNumberOfPoints) {
   LandmarkFile f = three_point_file();
   f.frames[0].faces[1].points.pop_back();
-  const Error e = failure_of([&] { write_landmarks_file(test::scratch_dir() / "x.json", f); });
+  const Error e = test::capture_error([&] { write_landmarks_file(test::scratch_dir() / "x.json", f); });
   EXPECT_EQ(e.kind(), ErrorKind::kValidation);
   EXPECT_EQ(e.frame_number(), 1);
 }
@@ -136,7 +126,7 @@ TEST(LandmarksFile, WriteRefusesAFaceWithTheWrongNumberOfPoints) {
 TEST(LandmarksFile, MissingBoxNamesFileAndKey) {
   const fs::path path = write_text(test::scratch_dir() / "l.json",
                                    file_with_face(R"({"track": 0, "points": [[1, 2]], "confidence": [1]})"));
-  const Error e = failure_of([&] { read_landmarks_file(path); });
+  const Error e = test::capture_error([&] { read_landmarks_file(path); });
   EXPECT_EQ(e.kind(), ErrorKind::kFormat);
   EXPECT_EQ(e.file_path(), path.string());
   EXPECT_EQ(e.key_name(), "frames[0].faces[0].box");
@@ -146,21 +136,21 @@ TEST(LandmarksFile, InvertedBoxIsAnError) {
   const fs::path path = write_text(
       test::scratch_dir() / "l.json",
       file_with_face(R"({"track": 0, "box": [5, 5, 1, 9], "points": [[1, 2]], "confidence": [1]})"));
-  EXPECT_EQ(failure_of([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[0].box");
+  EXPECT_EQ(test::capture_error([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[0].box");
 }
 
 TEST(LandmarksFile, PointWithOneCoordinateNamesThePoint) {
   const fs::path path = write_text(
       test::scratch_dir() / "l.json",
       file_with_face(R"({"track": 0, "box": [0, 0, 9, 9], "points": [[1, 2], [3]], "confidence": [1, 1]})"));
-  EXPECT_EQ(failure_of([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[0].points[1]");
+  EXPECT_EQ(test::capture_error([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[0].points[1]");
 }
 
 TEST(LandmarksFile, MixedDimensionsAreAnError) {
   const fs::path path = write_text(
       test::scratch_dir() / "l.json",
       file_with_face(R"({"track": 0, "box": [0, 0, 9, 9], "points": [[1, 2], [3, 4, 5]], "confidence": [1, 1]})"));
-  EXPECT_EQ(failure_of([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[0].points[1]");
+  EXPECT_EQ(test::capture_error([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[0].points[1]");
 }
 
 TEST(LandmarksFile, FacesWithDifferentPointCountsAreAnError) {
@@ -168,33 +158,33 @@ TEST(LandmarksFile, FacesWithDifferentPointCountsAreAnError) {
       test::scratch_dir() / "l.json",
       file_with_face(R"({"track": 0, "box": [0, 0, 9, 9], "points": [[1, 2]], "confidence": [1]},
                         {"track": 1, "box": [0, 0, 9, 9], "points": [[1, 2], [3, 4]], "confidence": [1, 1]})"));
-  EXPECT_EQ(failure_of([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[1].points");
+  EXPECT_EQ(test::capture_error([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[1].points");
 }
 
 TEST(LandmarksFile, ConfidenceCountMustMatchThePoints) {
   const fs::path path = write_text(
       test::scratch_dir() / "l.json",
       file_with_face(R"({"track": 0, "box": [0, 0, 9, 9], "points": [[1, 2], [3, 4]], "confidence": [1]})"));
-  EXPECT_EQ(failure_of([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[0].confidence");
+  EXPECT_EQ(test::capture_error([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[0].confidence");
 }
 
 TEST(LandmarksFile, MissingPointMustHaveConfidenceZero) {
   const fs::path path = write_text(
       test::scratch_dir() / "l.json",
       file_with_face(R"({"track": 0, "box": [0, 0, 9, 9], "points": [[1, 2], null], "confidence": [1, 0.5]})"));
-  EXPECT_EQ(failure_of([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[0].confidence[1]");
+  EXPECT_EQ(test::capture_error([&] { read_landmarks_file(path); }).key_name(), "frames[0].faces[0].confidence[1]");
 }
 
 TEST(LandmarksFile, FramesMustIncrease) {
   const fs::path path = write_text(test::scratch_dir() / "l.json", R"({"format": "facelab.landmarks/1",
       "producer": {"plugin": "x"}, "image_size": [64, 48], "layout": "t",
       "frames": [{"frame": 4, "faces": []}, {"frame": 4, "faces": []}]})");
-  EXPECT_EQ(failure_of([&] { read_landmarks_file(path); }).key_name(), "frames[1].frame");
+  EXPECT_EQ(test::capture_error([&] { read_landmarks_file(path); }).key_name(), "frames[1].frame");
 }
 
 TEST(LandmarksFile, AnotherFormatIsRefused) {
   const fs::path path = write_text(test::scratch_dir() / "l.json", R"({"format": "facelab.shot/1"})");
-  const Error e = failure_of([&] { read_landmarks_file(path); });
+  const Error e = test::capture_error([&] { read_landmarks_file(path); });
   EXPECT_EQ(e.kind(), ErrorKind::kFormat);
   EXPECT_EQ(e.file_path(), path.string());
 }
@@ -230,7 +220,7 @@ TEST(LandmarksCsv, ColumnsMayComeInAnyOrderAndConfidenceDefaultsToOne) {
 
 TEST(LandmarksCsv, BadNumberNamesTheLine) {
   const fs::path path = write_text(test::scratch_dir() / "roto.csv", "frame,point,u,v\n1,0,1,2\n1,1,x,2\n");
-  const Error e = failure_of([&] { read_landmarks_csv(path, "test3", 3, 2); });
+  const Error e = test::capture_error([&] { read_landmarks_csv(path, "test3", 3, 2); });
   EXPECT_EQ(e.kind(), ErrorKind::kFormat);
   EXPECT_EQ(e.file_path(), path.string());
   EXPECT_EQ(e.key_name(), "line 3");
@@ -238,17 +228,17 @@ TEST(LandmarksCsv, BadNumberNamesTheLine) {
 
 TEST(LandmarksCsv, PointOutsideTheLayoutIsAnError) {
   const fs::path path = write_text(test::scratch_dir() / "roto.csv", "frame,point,u,v\n1,3,1,2\n");
-  EXPECT_EQ(failure_of([&] { read_landmarks_csv(path, "test3", 3, 2); }).key_name(), "line 2");
+  EXPECT_EQ(test::capture_error([&] { read_landmarks_csv(path, "test3", 3, 2); }).key_name(), "line 2");
 }
 
 TEST(LandmarksCsv, ThreeDimensionalLayoutNeedsAZColumn) {
   const fs::path path = write_text(test::scratch_dir() / "roto.csv", "frame,point,u,v\n1,0,1,2\n");
-  EXPECT_EQ(failure_of([&] { read_landmarks_csv(path, "test3", 3, 3); }).key_name(), "line 1");
+  EXPECT_EQ(test::capture_error([&] { read_landmarks_csv(path, "test3", 3, 3); }).key_name(), "line 1");
 }
 
 TEST(LandmarksCsv, MissingRequiredColumnIsNamed) {
   const fs::path path = write_text(test::scratch_dir() / "roto.csv", "frame,point,u\n1,0,1\n");
-  const Error e = failure_of([&] { read_landmarks_csv(path, "test3", 3, 2); });
+  const Error e = test::capture_error([&] { read_landmarks_csv(path, "test3", 3, 2); });
   EXPECT_NE(std::string(e.what()).find("'v'"), std::string::npos) << e.what();
 }
 

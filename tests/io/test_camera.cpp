@@ -201,3 +201,18 @@ TEST(ProjectionJacobian, CheckRejectsAJacobianThatIgnoresDistortion) {
 }
 
 }  // namespace facelab
+
+namespace facelab {
+
+TEST(RotationDifference, IsTheAngleBetweenTwoHeadOrientations) {
+  Pose a, b;
+  a.rotation = {0.0, 0.3, 0.0};
+  b.rotation = {0.0, 0.3 + 10.0 * 3.14159265358979323846 / 180.0, 0.0};
+  EXPECT_NEAR(rotation_difference_deg(a, b), 10.0, 1e-9);
+  EXPECT_NEAR(rotation_difference_deg(b, a), 10.0, 1e-9);
+  EXPECT_NEAR(rotation_difference_deg(a, a), 0.0, 1e-6);
+  a.translation = {5, 0, 60};  // translation plays no part
+  EXPECT_NEAR(rotation_difference_deg(a, b), 10.0, 1e-9);
+}
+
+}  // namespace facelab

@@ -40,6 +40,10 @@ struct Pose {
   Vec3 to_camera(const Vec3& x_rig) const;
 };
 
+// The angle in degrees of the rotation that takes b's orientation to a's (0 for equal rotations): how far
+// a solved head pose is turned from the truth.
+double rotation_difference_deg(const Pose& a, const Pose& b);
+
 // Projection of a camera-space point (z > 0) to pixels, with distortion when the intrinsics have it.
 std::array<double, 2> project(const Intrinsics& k, const Vec3& x_cam);
 // ∂(u, v)/∂X_cam as a 2×3 row-major matrix.

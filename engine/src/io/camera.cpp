@@ -1,5 +1,7 @@
 #include "facelab/camera.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace facelab {
@@ -122,6 +124,14 @@ std::array<std::array<double, 3>, 2> project_jacobian(const Intrinsics& k, const
     for (int col = 0; col < 3; ++col)
       j[row][col] = scale[row] * (d[row][0] * n[0][col] + d[row][1] * n[1][col]);
   return j;
+}
+
+double rotation_difference_deg(const Pose& a, const Pose& b) {
+  const Mat3 ra = a.matrix(), rb = b.matrix();
+  double trace = 0;  // trace(Ra·Rbᵀ) = 1 + 2·cos(angle)
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) trace += ra[i][j] * rb[i][j];
+  return std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
 }
 
 }  // namespace facelab

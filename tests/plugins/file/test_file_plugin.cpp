@@ -55,16 +55,6 @@ fs::path written_file() {
   return path;
 }
 
-Error failure_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no facelab::Error thrown";
-  return Error(ErrorKind::kInternal, "none");
-}
-
 TEST(FilePlugin, ReturnsTheBoxesOfTheCurrentFrame) {
   LandmarkDetector d(host(), "file", {{"path", written_file().string()}});
   d.set_frame(3);
@@ -109,7 +99,7 @@ TEST(FilePlugin, BoxOverNoFaceGetsPresenceZero) {
 
 TEST(FilePlugin, WithoutAFrameNumberDetectIsAnError) {
   LandmarkDetector d(host(), "file", {{"path", written_file().string()}});
-  const Error e = failure_of([&] { d.detect(Picture(176, 144).view()); });
+  const Error e = test::capture_error([&] { d.detect(Picture(176, 144).view()); });
   EXPECT_EQ(e.kind(), ErrorKind::kPlugin);
   EXPECT_NE(std::string(e.what()).find("set_frame"), std::string::npos) << e.what();
 }
@@ -117,12 +107,12 @@ TEST(FilePlugin, WithoutAFrameNumberDetectIsAnError) {
 TEST(FilePlugin, ImageOfAnotherSizeIsAnError) {
   LandmarkDetector d(host(), "file", {{"path", written_file().string()}});
   d.set_frame(3);
-  const Error e = failure_of([&] { d.detect(Picture(352, 288).view()); });
+  const Error e = test::capture_error([&] { d.detect(Picture(352, 288).view()); });
   EXPECT_NE(std::string(e.what()).find("176x144"), std::string::npos) << e.what();
 }
 
 TEST(FilePlugin, FileOfAnotherLayoutIsRefused) {
-  const Error e = failure_of([&] { LandmarkDetector(host(), "file_mediapipe478", {{"path", written_file().string()}}); });
+  const Error e = test::capture_error([&] { LandmarkDetector(host(), "file_mediapipe478", {{"path", written_file().string()}}); });
   EXPECT_EQ(e.kind(), ErrorKind::kPlugin);
   EXPECT_NE(std::string(e.what()).find("ibug68"), std::string::npos) << e.what();
 }
@@ -131,13 +121,13 @@ TEST(FilePlugin, BrokenFileIsAPluginErrorNamingItAndTheKey) {
   const fs::path path = test::scratch_dir() / "bad.json";
   std::ofstream(path) << R"({"format": "facelab.landmarks/1", "producer": {"plugin": "x"}, "layout": "ibug68",
                            "frames": []})";
-  const Error e = failure_of([&] { LandmarkDetector(host(), "file", {{"path", path.string()}}); });
+  const Error e = test::capture_error([&] { LandmarkDetector(host(), "file", {{"path", path.string()}}); });
   EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
   EXPECT_NE(std::string(e.what()).find("image_size"), std::string::npos) << e.what();
 }
 
 TEST(FilePlugin, MissingPathIsAnError) {
-  const Error e = failure_of([] { LandmarkDetector(host(), "file"); });
+  const Error e = test::capture_error([] { LandmarkDetector(host(), "file"); });
   EXPECT_NE(std::string(e.what()).find("'path'"), std::string::npos) << e.what();
 }
 

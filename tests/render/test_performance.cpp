@@ -1,5 +1,5 @@
 // The synthetic performance generator: deterministic, bounded, sparse and smooth curves, blinks, the
-// jawOpen/mouthClose rule and head rotation limits.
+// jawOpen/mouthClose rule and head rotation limits about their centre.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -191,6 +191,23 @@ TEST(Performance, HeadYawStaysWithinItsRange) {
     widest = std::max(widest, std::abs(yaw));
   }
   EXPECT_GT(widest, 0.3 * o.yaw_range_deg) << "the head hardly turns";
+}
+
+TEST(Performance, HeadYawStaysWithinItsRangeOfItsCentre) {
+  PerformanceOptions o = options(2400, 24);
+  o.yaw_deg = 60;
+  o.yaw_range_deg = 4;
+  const Performance p = generate_performance(kExpressions, o);
+  double sum = 0;
+  for (const PerformanceFrame& frame : p.frames) {
+    const Mat3 r = frame.pose.matrix();
+    const double yaw = std::atan2(-r[0][2], -r[2][2]) * 180.0 / 3.14159265358979323846;
+    EXPECT_NEAR(yaw, frame.yaw_deg, 1e-6) << "at " << frame.time << " s";
+    ASSERT_LE(std::abs(yaw - o.yaw_deg), o.yaw_range_deg) << "at " << frame.time << " s";
+    sum += yaw;
+  }
+  // The motion's sinusoids average out over 100 s: the mean is the centre, not one side of the range.
+  EXPECT_NEAR(sum / p.frames.size(), o.yaw_deg, 0.25 * o.yaw_range_deg);
 }
 
 TEST(Performance, HeadMotionIsSmoothAndWithinItsRanges) {

@@ -1,9 +1,11 @@
 // The pieces of synthetic shots that need no rig: the per-vertex albedo file, the background, the noise
-// and the SH lights.
+// and the SH lights; the options synth refuses.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
+#include "facelab/compute.h"
 #include "facelab/error.h"
 #include "facelab/rig_render.h"
 #include "facelab/synth.h"
@@ -75,6 +77,17 @@ TEST(KeyFillLight, IsBrighterOnTheKeySideAndDeterministic) {
   EXPECT_EQ(a, b);
   EXPECT_GT(a[0][0], 0.0f) << "ambient and both lights add to the constant band";
   EXPECT_NE(key_fill_light(4), a);
+}
+
+TEST(SynthOptions, RefuseAHeadYawOfNinetyDegreesOrMore) {
+  compute::Context context;
+  SynthOptions options;
+  options.rig = test::scratch_dir() / "never-read" / "rig.json";
+  options.out = test::scratch_dir() / "shot";
+  options.yaw_deg = -90;
+  const Error e = test::capture_error([&] { synthesise_shot(context, options); });
+  EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+  EXPECT_NE(e.message().find("(--yaw)"), std::string::npos) << e.message();
 }
 
 }  // namespace

@@ -1,8 +1,12 @@
-// Synthetic shots on the ICT rig: what synth writes reads back, and re-rendering the ground truth with the
-// same pipeline reproduces the plates before noise (the round trip, ≤ 1e-4 in float32 EXR).
+// Synthetic shots on the ICT rig: what synth writes reads back, re-rendering the ground truth with the
+// same pipeline reproduces the plates before noise (the round trip, ≤ 1e-4 in float32 EXR), and a
+// profile stays framed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "facelab/compute.h"
@@ -134,6 +138,33 @@ TEST_F(SyntheticShot, PlatesCarryTheSensorNoise) {
   const double n = static_cast<double>(a.rgb.size());
   EXPECT_NEAR(sum / n, 0.0, 5e-4);
   EXPECT_NEAR(std::sqrt(sum2 / n - (sum / n) * (sum / n)), SynthOptions{}.noise_sigma, 2e-4);
+}
+
+// The box of the neutral's projected iBUG-68 landmarks, seen with `pose`: {x0, y0, x1, y1}.
+std::array<double, 4> landmark_box(const Rig& rig, const Intrinsics& camera, const Pose& pose) {
+  std::array<double, 4> box{1e30, 1e30, -1e30, -1e30};
+  for (int v : rig.landmarks.at("ibug68")) {
+    const Vec3 x{rig.neutral[3 * v], rig.neutral[3 * v + 1], rig.neutral[3 * v + 2]};
+    const auto uv = project(camera, pose.to_camera(x));
+    box = {std::min(box[0], uv[0]), std::min(box[1], uv[1]), std::max(box[2], uv[0]), std::max(box[3], uv[1])};
+  }
+  return box;
+}
+
+// Turned about the rig's origin, 8 cm behind the landmarks' centre, a 60° profile's landmarks would sit
+// about 80 px (of 640) left of where they are framed. Measured: box centre 343 px across, 238 px down.
+TEST(SyntheticFraming, KeepsAProfileCentredOnThePlate) {
+  const Rig rig = load_rig(test::ict_rig_path());
+  const Intrinsics camera = Intrinsics::from_fov_y(30.0, 640, 480);
+  const double yaw = 60.0 * 3.14159265358979323846 / 180.0;
+  const Pose frontal{{0, 0, 0}, framing_translation(rig, camera, 0.35)};
+  const Pose profile{{0, yaw, 0}, framing_translation(rig, camera, 0.35, 60.0)};
+  const std::array<double, 4> a = landmark_box(rig, camera, frontal), b = landmark_box(rig, camera, profile);
+  std::printf("frontal box [%.1f %.1f %.1f %.1f], 60 deg profile box [%.1f %.1f %.1f %.1f]\n", a[0], a[1], a[2],
+              a[3], b[0], b[1], b[2], b[3]);
+  EXPECT_NEAR(0.5 * (b[0] + b[2]), 320.0, 0.05 * 640) << "across";
+  EXPECT_NEAR(0.5 * (b[1] + b[3]), 240.0, 0.05 * 480) << "up and down";
+  EXPECT_NEAR(b[3] - b[1], a[3] - a[1], 0.1 * (a[3] - a[1])) << "the profile keeps the face's height";
 }
 
 }  // namespace

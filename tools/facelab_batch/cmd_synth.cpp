@@ -37,7 +37,10 @@ options:
   --out DIR              output folder (created; earlier plates there are replaced)
   --frames N             frames to render (default 48, at 24 fps)
   --seed S               random seed (default 1)
-  --yaw-range DEG        head yaw within +-DEG (default 20; pitch within +-min(DEG, 8), roll +-min(DEG, 4))
+  --yaw DEG              the head's mean yaw, positive turning the face toward the image's left (default 0;
+                         60: a profile; framed about the landmarks' centre)
+  --yaw-range DEG        head yaw within +-DEG of --yaw (default 20; pitch within +-min(DEG, 8), roll
+                         +-min(DEG, 4))
   --size WxH             plate size in pixels (default 640x480)
   --fov DEG              vertical field of view (default 30)
   --noise SIGMA          Gaussian sensor noise in linear units (default 0.005; 0 for none)
@@ -68,8 +71,8 @@ double parse_number(const std::string& name, const std::string& text) {
 }  // namespace
 
 int run_synth(const std::vector<std::string>& args, const GlobalOptions& global) {
-  const Arguments a(args, {"rig", "out", "frames", "seed", "yaw-range", "size", "fov", "noise", "identity-modes",
-                     "actors"},
+  const Arguments a(args, {"rig", "out", "frames", "seed", "yaw", "yaw-range", "size", "fov", "noise",
+                     "identity-modes", "actors"},
                     {"keep-clean", "cross", "help"});
   if (a.flag("help")) {
     std::cout << kHelp;
@@ -86,6 +89,7 @@ int run_synth(const std::vector<std::string>& args, const GlobalOptions& global)
   options.out = *out;
   options.frames = a.int_or("frames", options.frames);
   options.seed = static_cast<std::uint64_t>(a.int_or("seed", 1));
+  if (const auto v = a.value("yaw")) options.yaw_deg = parse_number("yaw", *v);
   if (const auto v = a.value("yaw-range")) options.yaw_range_deg = parse_number("yaw-range", *v);
   if (const auto v = a.value("size")) {
     const std::array<int, 2> size = parse_size(*v);

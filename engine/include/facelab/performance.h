@@ -14,7 +14,8 @@ struct PerformanceOptions {
   std::uint64_t seed = 1;
   int frames = 48;
   double fps = 24.0;
-  // Head rotation limits: |yaw| ≤ yaw_range_deg etc. at every frame.
+  // Head rotation limits: |yaw − yaw_deg| ≤ yaw_range_deg, |pitch| ≤ pitch_range_deg etc. at every frame.
+  double yaw_deg = 0.0;  // the head's mean yaw (60: a profile); the motion stays within ±yaw_range_deg of it
   double yaw_range_deg = 20.0;
   double pitch_range_deg = 8.0;
   double roll_range_deg = 4.0;
@@ -27,7 +28,7 @@ struct PerformanceOptions {
 
 // Bounds every curve keeps (the tests check them): weights are C¹ in time with |d²w/dt²| at most
 // kMaxExpressionAcceleration (blinks: kMaxBlinkAcceleration), head angles at most kMaxHeadAcceleration times
-// their range.
+// their range (about their centre: yaw_deg, 0 for pitch and roll).
 constexpr double kMaxExpressionAcceleration = 400.0;  // s⁻²
 constexpr double kMaxBlinkAcceleration = 3500.0;      // s⁻²
 constexpr double kMaxHeadAcceleration = 2.5;          // s⁻² (head motion has no component above 0.25 Hz)

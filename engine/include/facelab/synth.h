@@ -30,6 +30,7 @@ struct SynthOptions {
   int frames = 48;
   double fps = 24.0;
   std::uint64_t seed = 1;
+  double yaw_deg = 0.0;           // the head's mean yaw (60: a profile); the motion stays within ±yaw_range_deg of it
   double yaw_range_deg = 20.0;
   int width = 640, height = 480;
   double fov_y_deg = 30.0;
@@ -80,7 +81,9 @@ Image synthetic_background(int width, int height);
 void add_sensor_noise(Image& image, double sigma, std::uint64_t seed, int frame);
 
 // The camera-space translation that frames the neutral rig with its iBUG-68 landmarks centred on the plate,
-// spanning face_height of its height, looking into the camera. Error(kValidation) without ibug68.
-Vec3 framing_translation(const Rig& rig, const Intrinsics& camera, double face_height);
+// spanning face_height of its height, looking into the camera, or turned by yaw_deg (as PerformanceFrame's)
+// about the vertical through the landmarks' centre, which stays where it is at yaw 0: a profile stays framed.
+// Error(kValidation) without ibug68.
+Vec3 framing_translation(const Rig& rig, const Intrinsics& camera, double face_height, double yaw_deg = 0.0);
 
 }  // namespace facelab

@@ -240,7 +240,7 @@ Performance generate_performance(const std::vector<std::string>& expressions, co
       if (close >= 0) frame.weights[close] = static_cast<float>(sum_at(closure, t)) * frame.weights[jaw];
     }
 
-    frame.yaw_deg = options.yaw_range_deg * yaw.at(t);
+    frame.yaw_deg = options.yaw_deg + options.yaw_range_deg * yaw.at(t);
     frame.pitch_deg = options.pitch_range_deg * pitch.at(t);
     frame.roll_deg = options.roll_range_deg * roll.at(t);
     const Matrix rotation = multiply(axis_rotation(1, frame.yaw_deg * kDegree),

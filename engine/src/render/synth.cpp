@@ -257,7 +257,7 @@ void add_sensor_noise(Image& image, double sigma, std::uint64_t seed, int frame)
   for (float& v : image.rgb) v += noise(rng);
 }
 
-Vec3 framing_translation(const Rig& rig, const Intrinsics& camera, double face_height) {
+Vec3 framing_translation(const Rig& rig, const Intrinsics& camera, double face_height, double yaw_deg) {
   const auto it = rig.landmarks.find("ibug68");
   if (it == rig.landmarks.end() || it->second.empty())
     throw Error(ErrorKind::kValidation, "the rig has no ibug68 landmarks to frame the face with")
@@ -269,8 +269,13 @@ Vec3 framing_translation(const Rig& rig, const Intrinsics& camera, double face_h
       hi[c] = std::max(hi[c], double(rig.neutral[3 * v + c]));
     }
   const double depth = camera.fy * (hi[1] - lo[1]) / (face_height * camera.height);
-  const Vec3 centre = Pose{}.to_camera({0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), hi[2]});
-  return {-centre[0], -centre[1], depth - centre[2]};
+  const Vec3 front = Pose{}.to_camera({0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), hi[2]});
+  // The landmarks' centre c sits at R₀·c + t at yaw 0; Ry·R₀·c + t' puts it there at any yaw.
+  const Vec3 centre = Pose{}.to_camera({0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])});
+  const double yaw = yaw_deg * kPi / 180.0;
+  const double turned_x = std::cos(yaw) * centre[0] + std::sin(yaw) * centre[2];
+  const double turned_z = -std::sin(yaw) * centre[0] + std::cos(yaw) * centre[2];
+  return {centre[0] - turned_x - front[0], -front[1], depth - front[2] + centre[2] - turned_z};
 }
 
 namespace {
@@ -282,6 +287,7 @@ void check_options(const SynthOptions& o) {
   if (o.width < 16 || o.height < 16) throw usage("the plate size must be at least 16×16 (--size)");
   if (!(o.fov_y_deg > 1 && o.fov_y_deg < 170)) throw usage("the vertical field of view must lie in (1, 170) degrees (--fov)");
   if (!(o.noise_sigma >= 0)) throw usage("the noise sigma must be >= 0 (--noise)");
+  if (!(std::abs(o.yaw_deg) < 90)) throw usage("the head's yaw must lie in (-90, 90) degrees (--yaw)");
   if (!(o.yaw_range_deg >= 0 && o.yaw_range_deg < 90)) throw usage("the yaw range must lie in [0, 90) degrees (--yaw-range)");
   if (!(o.face_height > 0 && o.face_height < 1.5)) throw usage("face_height must lie in (0, 1.5)");
   if (!(o.fps > 0)) throw usage("fps must be > 0");
@@ -395,15 +401,16 @@ SynthResult synthesise_shot(compute::Context& context, const SynthOptions& optio
     motion.seed = seed;
     motion.frames = options.frames;
     motion.fps = options.fps;
+    motion.yaw_deg = options.yaw_deg;
     motion.yaw_range_deg = options.yaw_range_deg;
     motion.pitch_range_deg = std::min(options.yaw_range_deg, 8.0);
     motion.roll_range_deg = std::min(options.yaw_range_deg, 4.0);
     const std::array<double, 2> offsets = actor_offsets(k, options.actors, options.cross);
     if (options.actors == 1) {
-      motion.rest_translation = framing_translation(rig, camera, options.face_height);
+      motion.rest_translation = framing_translation(rig, camera, options.face_height, options.yaw_deg);
     } else {
       // Farther by 1.25× per actor: framed for a face that much smaller, then moved sideways at its depth.
-      motion.rest_translation = framing_translation(rig, camera, options.face_height / (1 + 0.25 * k));
+      motion.rest_translation = framing_translation(rig, camera, options.face_height / (1 + 0.25 * k), options.yaw_deg);
       motion.rest_translation[0] += offsets[0] * camera.width * motion.rest_translation[2] / camera.fx;
     }
     actor.performance = generate_performance(rig.expression_names, motion);

@@ -243,24 +243,78 @@ TEST(LandmarkInit, WrongPointCountIsAUsageErrorNamingTheFrame) {
   EXPECT_EQ(error.frame_number(), 17);
 }
 
-TEST(LandmarkInit, JawPointsSlidingAlongTheirContourStillRecoverThePose) {
-  std::mt19937 random(17);
+// What a silhouette-following detector (dlib) reports: the iBUG-68 vertices, but the jaw points 0–16 on the
+// outline, where the contour rule of landmark_embedding.h puts them for the true pose, with the noise.
+LandmarkObservation observe_jaw_on_outline(const Truth& truth, const std::vector<double>& identity, int frame,
+                                           std::mt19937& random) {
+  LandmarkObservation observation = observe(truth, identity, frame, random);
+  RigCoefficients coefficients;
+  coefficients.expressions.assign(truth.weights.begin(), truth.weights.end());
+  coefficients.identity.assign(identity.begin(), identity.end());
+  const RigEvaluation gt = evaluate_rig_twin(rig(), 50, coefficients, truth.pose, camera());
+  std::normal_distribution<float> noise(0, kNoisePx);
+  for (int k = 0; k <= 16; ++k) {
+    EmbeddedPoint point;
+    point.kind = EmbeddedPoint::Kind::kContour;
+    point.contour = "jaw";
+    point.index = k;
+    const int v = contour_vertex(rig(), point, gt.rig_positions, truth.pose);
+    for (int c = 0; c < 2; ++c) observation.points[2 * k + c] = gt.pixels[2 * v + c] + noise(random);
+  }
+  return observation;
+}
+
+void expect_jaw_on_outline_recovered(double yaw_deg) {
+  std::mt19937 random(static_cast<unsigned>(17 + yaw_deg));
   const std::vector<double> identity = random_identity(random);
-  // Frontal, so that the jaw points are in sight: a hidden one observed where it projects (not on the
-  // silhouette, where a detector puts it) would slide to a silhouette candidate away from that point.
-  const Truth truth = random_truth(random, 0);
+  const Truth truth = random_truth(random, yaw_deg);
   LandmarkInitOptions options;
   options.solve_identity = false;
   options.landmark_sigma_px = kNoisePx;
   LandmarkInitializer init(rig(), camera(), LandmarkCorrespondence::from_vertex_set(rig(), "ibug68", "jaw"), options);
   init.set_identity(identity);
-  // Each contour list starts at the landmark's own vertex, so the nearest candidate is (near) the true point.
-  const LandmarkFrameInit solved = init.solve_keyframes({observe(truth, identity, 1, random)})[0];
+  const LandmarkFrameInit solved = init.solve_keyframes({observe_jaw_on_outline(truth, identity, 1, random)})[0];
   ASSERT_EQ(solved.status, FrameStatus::kOk);
+  const auto jaw_used = std::count_if(solved.used.begin(), solved.used.end(), [](int p) { return p <= 16; });
+  std::cout << "yaw " << yaw_deg << ": rotation error " << rotation_difference_deg(solved.pose, truth.pose)
+            << " deg, translation " << translation_error(solved.pose, truth.pose) << " cm, reprojection "
+            << solved.reprojection_error_px << " px, " << jaw_used << " of 17 jaw points used\n";
   EXPECT_LE(rotation_difference_deg(solved.pose, truth.pose), 3.0);
   EXPECT_LE(translation_error(solved.pose, truth.pose), 1.0);
   EXPECT_LE(solved.reprojection_error_px, 1.5);
-  EXPECT_GE(std::count_if(solved.used.begin(), solved.used.end(), [](int p) { return p <= 16; }), 15);
+  EXPECT_EQ(jaw_used, 17);  // the outline is always in sight
+}
+
+TEST(LandmarkInit, JawPointsOnTheOutlineFollowTheContourRuleFromAFrontalStart) {
+  expect_jaw_on_outline_recovered(0);
+}
+
+TEST(LandmarkInit, JawPointsOnTheOutlineFollowTheContourRuleFromASixtyDegreeProfileStart) {
+  expect_jaw_on_outline_recovered(60);
+}
+
+// The same outline with the jaw fixed to its landmark vertices: on a profile the far side's vertices are
+// hidden behind the face, so the points that hold the jawline are dropped.
+TEST(LandmarkInit, JawPointsOnTheOutlineAreLostOnAProfileAsFixedVertices) {
+  std::mt19937 random(77);
+  const std::vector<double> identity = random_identity(random);
+  const Truth truth = random_truth(random, 60);
+  const LandmarkObservation observation = observe_jaw_on_outline(truth, identity, 1, random);
+  LandmarkInitOptions options;
+  options.solve_identity = false;
+  options.landmark_sigma_px = kNoisePx;
+  long jaw_used[2];
+  for (int contour = 0; contour < 2; ++contour) {
+    LandmarkInitializer init(rig(), camera(),
+                             LandmarkCorrespondence::from_vertex_set(rig(), "ibug68", contour ? "jaw" : ""), options);
+    init.set_identity(identity);
+    const std::vector<int> used = init.solve_keyframes({observation})[0].used;
+    jaw_used[contour] = std::count_if(used.begin(), used.end(), [](int p) { return p <= 16; });
+  }
+  std::cout << "jaw points used on a 60 deg profile: " << jaw_used[0] << " as fixed vertices, " << jaw_used[1]
+            << " as contour slots\n";
+  EXPECT_LE(jaw_used[0], 12);
+  EXPECT_EQ(jaw_used[1], 17);
 }
 
 TEST(LandmarkInit, JawContourTheRigLacksIsAValidationErrorNamingTheKey) {

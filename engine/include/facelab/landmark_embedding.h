@@ -62,6 +62,11 @@ LandmarkEmbedding embedding_from_vertices(const Rig& rig, const std::string& lay
 int contour_vertex(const Rig& rig, const EmbeddedPoint& point, const std::vector<float>& rig_positions,
                    const Pose& pose);
 
+// The candidate contour_vertex takes when the point marches: the silhouette pick of a side landmark, the
+// lowest of a chin landmark, whether or not the pose makes it march.
+int contour_outline_vertex(const Rig& rig, const EmbeddedPoint& point, const std::vector<float>& rig_positions,
+                           const Pose& pose);
+
 // Whether a contour point follows the silhouette for this pose (chin landmarks always, side landmarks when
 // their side is turned away from the camera) rather than staying at its landmark vertex or surface anchor.
 bool contour_marches(const Rig& rig, const EmbeddedPoint& point, const Pose& pose);

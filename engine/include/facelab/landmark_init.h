@@ -18,12 +18,15 @@ struct LandmarkEmbedding;
 
 // Where one landmark of a layout lies on the rig: a surface point, Σ barycentrics[i] · X(vertices[i]) (a
 // vertex is the case (v, v, v) with (1, 0, 0)), or a slot of a contour: the candidate vertices
-// rig.contours[contour][slot] ∪ rig.contours[contour + "_forward"][slot] along which the visible outline
-// slides; a solve uses the visible candidate nearest the observed point (an ICP step per visibility round).
+// rig.contours[contour][slot] ∪ rig.contours[contour + "_forward"][slot]. A slot rests at the landmark
+// vertex contours[contour][slot][0], or at the surface point of its triangle when it has one (a calibrated
+// embedding's), and marches onto the outline the pose gives (landmark_embedding.h: contour_outline_vertex,
+// contour_marches). project() follows the embedding's rule; a solve takes the rest or the outline, whichever
+// is nearer the observed point, because the rule flips between them at a frontal view.
 struct LandmarkAnchor {
   std::array<int, 3> vertices{0, 0, 0};
   std::array<double, 3> barycentrics{1, 0, 0};
-  int triangle = -1;          // the rig triangle of the surface point; -1 for a vertex or a contour slot
+  int triangle = -1;          // the rig triangle of the surface point; -1 for a vertex or a bare contour slot
   std::string contour;        // non-empty: a contour slot, `vertices` unused
   int slot = 0;
 
@@ -121,10 +124,11 @@ class LandmarkInitializer {
   const std::vector<double>& identity() const;
   void set_identity(std::vector<double> identity);  // a known actor; shorter means the rest are 0
 
-  // The landmark positions in camera space and in pixels for a pose and weights at the current identity
-  // (contour slots at their first candidate): what the residuals compare against the observations.
+  // The landmarks in pixels for a pose and weights at the current identity, contour slots where the pose
+  // puts them: what the residuals compare against the observations.
   std::vector<std::array<double, 2>> project(const Pose& pose, const std::vector<double>& weights) const;
-  // Which points the camera sees at a pose and weights (Embree, DESIGN.md §5), 1 per point.
+  // Which points the camera sees at a pose and weights (Embree, DESIGN.md §5), 1 per point; a contour slot
+  // on the outline counts as seen.
   std::vector<std::uint8_t> visible(const Pose& pose, const std::vector<double>& weights) const;
 
   // For derivative checks: the residuals a keyframe solve of `frame` evaluates at (estimate, identity),

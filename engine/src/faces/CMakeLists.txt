@@ -8,15 +8,16 @@ target_compile_definitions(facelab_faces PRIVATE FACELAB_SOURCE_DATA_DIR="${PROJ
 add_library(facelab_tracks STATIC tracks.cpp)
 target_link_libraries(facelab_tracks PUBLIC facelab_faces facelab_io)
 
-# Landmark initialisation (DESIGN.md §2): PnP first guess (OpenCV calib3d), then Ceres on visible landmarks.
-find_package(OpenCV REQUIRED COMPONENTS calib3d)
-add_library(facelab_landmark_init STATIC landmark_init.cpp)
-target_link_libraries(facelab_landmark_init PUBLIC facelab_io facelab_rig
-  PRIVATE facelab_render Ceres::ceres opencv_calib3d)
-target_include_directories(facelab_landmark_init PRIVATE ${OpenCV_INCLUDE_DIRS})
-
 # Landmark embedding per rig (DESIGN.md §8): surface points and jaw contour picks, calibrated on renders of the
 # rig (render) with a detector plugin (faces).
 add_library(facelab_landmark_embedding STATIC landmark_embedding.cpp calibration.cpp)
 target_link_libraries(facelab_landmark_embedding PUBLIC facelab_rig facelab_io facelab_compute
   PRIVATE facelab_faces facelab_render)
+
+# Landmark initialisation (DESIGN.md §2): PnP first guess (OpenCV calib3d), then Ceres on visible landmarks;
+# contour landmarks follow the embedding's pose rule.
+find_package(OpenCV REQUIRED COMPONENTS calib3d)
+add_library(facelab_landmark_init STATIC landmark_init.cpp)
+target_link_libraries(facelab_landmark_init PUBLIC facelab_io facelab_rig
+  PRIVATE facelab_landmark_embedding facelab_render Ceres::ceres opencv_calib3d)
+target_include_directories(facelab_landmark_init PRIVATE ${OpenCV_INCLUDE_DIRS})

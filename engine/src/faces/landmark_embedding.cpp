@@ -122,13 +122,18 @@ bool contour_marches(const Rig& rig, const EmbeddedPoint& point, const Pose& pos
 
 int contour_vertex(const Rig& rig, const EmbeddedPoint& point, const std::vector<float>& rig_positions,
                    const Pose& pose) {
+  if (!contour_marches(rig, point, pose)) return contour_candidates(rig, point).first[0];
+  return contour_outline_vertex(rig, point, rig_positions, pose);
+}
+
+int contour_outline_vertex(const Rig& rig, const EmbeddedPoint& point, const std::vector<float>& rig_positions,
+                           const Pose& pose) {
   const auto [backward, forward] = contour_candidates(rig, point);
   const Mat3 r = pose.matrix();
   if (is_chin(rig, point)) {
     const Vec3 up = rotate(r, {0, 1, 0});
     return extreme_along(turned_away(up, pose) ? backward : forward, rig_positions, pose, {-up[0], -up[1], -up[2]});
   }
-  if (!contour_marches(rig, point, pose)) return backward[0];
   const double side = rig.neutral[3 * backward[0]] < 0 ? -1.0 : 1.0;
   std::vector<int> candidates = forward;
   candidates.insert(candidates.end(), backward.begin(), backward.end());

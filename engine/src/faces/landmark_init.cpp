@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <opencv2/calib3d.hpp>
 
 #include "facelab/error.h"
@@ -29,6 +30,32 @@ struct PointBasis {
   std::vector<double> identity;     // modes × 3
   std::vector<double> expressions;  // expression count × 3
   int visibility_vertex = 0;        // the vertex whose visibility stands for the point
+};
+
+// What one landmark can stand on: a surface point; or a contour slot's candidate vertices (backward list,
+// then forward) with, when calibrated, the surface anchor it keeps while it does not march.
+struct LandmarkBasis {
+  std::optional<PointBasis> surface;
+  EmbeddedPoint contour;              // kind kContour for a contour slot, for the rule of landmark_embedding.h
+  std::vector<int> contour_vertices;
+  std::vector<PointBasis> contour_bases;
+
+  bool slides() const { return !contour_vertices.empty(); }
+  // Where the point rests without a pose: its surface point, else the landmark vertex.
+  const PointBasis& rest() const { return surface ? *surface : contour_bases.front(); }
+};
+
+// Where a landmark can stand at one pose: a surface point at `rest`; a contour slot at `rest` or on the
+// outline (contour_outline_vertex), between which the embedding's rule chooses by `marches`. The outline is
+// in sight by construction (a ray test at a grazing vertex says little).
+struct Placement {
+  const PointBasis* rest = nullptr;
+  const PointBasis* outline = nullptr;  // contour slots only
+  bool marches = false;
+  bool rest_seen = false;
+
+  const PointBasis& by_rule() const { return marches ? *outline : *rest; }
+  bool seen_by_rule() const { return marches || rest_seen; }
 };
 
 // X_cam = Exp(r)·R₀·X + t, then the pinhole (and radial distortion) of camera.h, for Jets and doubles.
@@ -184,7 +211,8 @@ LandmarkCorrespondence LandmarkCorrespondence::from_embedding(const LandmarkEmbe
     if (point.kind == EmbeddedPoint::Kind::kContour) {
       anchor.contour = point.contour;
       anchor.slot = point.index;
-    } else {
+    }
+    if (point.triangle >= 0) {
       anchor.triangle = point.triangle;
       anchor.barycentrics = {1.0 - point.barycentrics[0] - point.barycentrics[1], point.barycentrics[0],
                              point.barycentrics[1]};
@@ -227,7 +255,7 @@ struct LandmarkInitializer::State {
   LandmarkInitOptions options;
   int expressions = 0, modes = 0;
   int mouth_close = -1, jaw_open = -1;
-  std::vector<std::vector<PointBasis>> candidates;  // per point: 1 for a surface point, the contour's list
+  std::vector<LandmarkBasis> points;  // one per layout point
   std::vector<double> identity;
   std::unique_ptr<VertexVisibility> visibility;
   mutable std::vector<float> base;  // neutral + identity deltas · base_identity, for visibility
@@ -274,11 +302,10 @@ struct LandmarkInitializer::State {
     return uv;
   }
 
-  // Which rig vertices the camera sees at a pose and weights: the whole mesh deformed, then Embree. The
-  // identity is folded into a cached base mesh and only non-zero weights are added (the L1 term keeps most
-  // at their bound 0), which makes this a few ms rather than a full rig evaluation.
-  std::vector<std::uint8_t> vertices_visible(const Pose& pose, const std::vector<double>& weights,
-                                             const std::vector<int>& vertices) const {
+  // The deformed rig (rig space) at the current identity and `weights`. The identity is folded into a cached
+  // base mesh and only non-zero weights are added (the L1 term keeps most at their bound 0), which makes
+  // this a few ms rather than a full rig evaluation.
+  std::vector<float> deformed(const std::vector<double>& weights) const {
     if (base_identity != identity || base.empty()) {
       base.assign(rig->neutral.begin(), rig->neutral.end());
       const std::size_t stride = base.size();
@@ -298,14 +325,44 @@ struct LandmarkInitializer::State {
       const float* delta = rig->expression_deltas.data() + e * stride;
       for (std::size_t i = 0; i < stride; ++i) positions[i] += w * delta[i];
     }
+    return positions;
+  }
+
+  // Which of `vertices` the camera sees with the deformed rig `positions` at `pose` (Embree).
+  std::vector<std::uint8_t> vertices_visible(const std::vector<float>& positions, const Pose& pose,
+                                             const std::vector<int>& vertices) const {
+    std::vector<float> camera_positions(positions.size());
     const Mat3 r = pose.matrix();
-    for (std::size_t v = 0; v < stride; v += 3) {
+    for (std::size_t v = 0; v < positions.size(); v += 3) {
       const float x = positions[v], y = positions[v + 1], z = positions[v + 2];
       for (int c = 0; c < 3; ++c)
-        positions[v + c] = static_cast<float>(r[c][0] * x + r[c][1] * y + r[c][2] * z + pose.translation[c]);
+        camera_positions[v + c] =
+            static_cast<float>(r[c][0] * x + r[c][1] * y + r[c][2] * z + pose.translation[c]);
     }
-    visibility->update(positions);
+    visibility->update(camera_positions);
     return visibility->visible(vertices);
+  }
+
+  // Where each point can stand at `pose` and `weights`, and whether the camera sees its rest there.
+  std::vector<Placement> placed(const Pose& pose, const std::vector<double>& weights) const {
+    const std::vector<float> positions = deformed(weights);
+    std::vector<Placement> placements;
+    std::vector<int> vertices;
+    for (const LandmarkBasis& point : points) {
+      Placement placement;
+      placement.rest = &point.rest();
+      if (point.slides()) {
+        const int vertex = contour_outline_vertex(*rig, point.contour, positions, pose);
+        const auto at = std::find(point.contour_vertices.begin(), point.contour_vertices.end(), vertex);
+        placement.outline = &point.contour_bases[at - point.contour_vertices.begin()];
+        placement.marches = contour_marches(*rig, point.contour, pose);
+      }
+      placements.push_back(placement);
+      vertices.push_back(placement.rest->visibility_vertex);
+    }
+    const std::vector<std::uint8_t> seen = vertices_visible(positions, pose, vertices);
+    for (std::size_t i = 0; i < placements.size(); ++i) placements[i].rest_seen = seen[i];
+    return placements;
   }
 
   bool confident(const LandmarkObservation& frame, int point) const {
@@ -313,28 +370,32 @@ struct LandmarkInitializer::State {
            std::isfinite(frame.points[2 * point + 1]);
   }
 
-  // The points a solve from `estimate` uses: confident, visible there, and for a contour slot (unless
-  // `contours` is off) the visible candidate nearest the observed point.
+  // The points a solve from `estimate` uses: confident and in sight there; a contour slot (unless `contours`
+  // is off) at its rest or on the outline, whichever is nearer the observation. The embedding's rule flips
+  // between the two as a side of the face turns edge-on to the camera (at a frontal view), where they lie
+  // several px apart while the detector's point moves smoothly: near the flip the observation tells which.
   std::vector<std::pair<int, const PointBasis*>> usable(const LandmarkObservation& frame,
                                                         const LandmarkFrameInit& estimate,
                                                         bool contours = true) const {
-    std::vector<int> vertices;
-    for (const auto& list : candidates)
-      for (const PointBasis& basis : list) vertices.push_back(basis.visibility_vertex);
-    const std::vector<std::uint8_t> seen = vertices_visible(estimate.pose, estimate.weights, vertices);
+    const std::vector<Placement> placements = placed(estimate.pose, estimate.weights);
     std::vector<std::pair<int, const PointBasis*>> used;
-    std::size_t next = 0;
-    for (std::size_t point = 0; point < candidates.size(); ++point) {
-      const PointBasis* best = nullptr;
-      double best_distance = INFINITY;
-      const bool slides = candidates[point].size() > 1 || !correspondence.anchors[point].contour.empty();
-      for (const PointBasis& basis : candidates[point]) {
-        if (!seen[next++] || !confident(frame, static_cast<int>(point)) || (slides && !contours)) continue;
-        const auto uv = pixel(basis, estimate.pose, estimate.weights);
-        const double d = std::hypot(uv[0] - frame.points[2 * point], uv[1] - frame.points[2 * point + 1]);
-        if (d < best_distance) best_distance = d, best = &basis;
+    for (std::size_t point = 0; point < points.size(); ++point) {
+      const Placement& placement = placements[point];
+      if (!confident(frame, static_cast<int>(point))) continue;
+      if (!points[point].slides()) {
+        if (placement.rest_seen) used.emplace_back(static_cast<int>(point), placement.rest);
+        continue;
       }
-      if (best) used.emplace_back(static_cast<int>(point), best);
+      if (!contours) continue;
+      const PointBasis* best = placement.outline;
+      if (placement.rest_seen) {
+        const auto distance = [&](const PointBasis& basis) {
+          const auto uv = pixel(basis, estimate.pose, estimate.weights);
+          return std::hypot(uv[0] - frame.points[2 * point], uv[1] - frame.points[2 * point + 1]);
+        };
+        if (distance(*placement.rest) < distance(*placement.outline)) best = placement.rest;
+      }
+      used.emplace_back(static_cast<int>(point), best);
     }
     return used;
   }
@@ -392,7 +453,7 @@ struct LandmarkInitializer::State {
   }
 
   void check_observation(const LandmarkObservation& frame) const {
-    const std::size_t n = candidates.size();
+    const std::size_t n = points.size();
     if (frame.points.empty() && frame.confidence.empty()) return;
     if (frame.points.size() != 2 * n || frame.confidence.size() != n)
       throw Error(ErrorKind::kUsage, "landmarks of layout '" + correspondence.layout + "' need " +
@@ -404,7 +465,7 @@ struct LandmarkInitializer::State {
 
   bool has_face(const LandmarkObservation& frame) const {
     if (frame.points.empty()) return false;
-    for (std::size_t point = 0; point < candidates.size(); ++point)
+    for (std::size_t point = 0; point < points.size(); ++point)
       if (confident(frame, static_cast<int>(point))) return true;
     return false;
   }
@@ -451,35 +512,43 @@ LandmarkInitializer::LandmarkInitializer(const Rig& rig, const Intrinsics& camer
   for (std::size_t point = 0; point < s.correspondence.anchors.size(); ++point) {
     const LandmarkAnchor& anchor = s.correspondence.anchors[point];
     const std::string what = s.correspondence.layout + " point " + std::to_string(point);
-    std::vector<PointBasis> list;
-    if (!anchor.contour.empty()) {
-      const auto contour = rig.contours.find(anchor.contour);
-      if (contour == rig.contours.end() || anchor.slot < 0 ||
-          anchor.slot >= static_cast<int>(contour->second.size()))
-        throw Error(ErrorKind::kUsage, what + " names contour '" + anchor.contour + "' slot " +
-                                           std::to_string(anchor.slot) + ", which the rig does not have")
+    LandmarkBasis basis;
+    std::array<int, 3> vertices = anchor.vertices;
+    if (anchor.triangle >= 0) {
+      if (anchor.triangle >= rig.triangle_count())
+        throw Error(ErrorKind::kUsage, what + " names triangle " + std::to_string(anchor.triangle) +
+                                           ", the rig has " + std::to_string(rig.triangle_count()))
             .file(rig.source.string());
-      std::vector<int> vertices = contour->second[anchor.slot];
-      const auto forward = rig.contours.find(anchor.contour + "_forward");
-      if (forward != rig.contours.end() && anchor.slot < static_cast<int>(forward->second.size()))
-        vertices.insert(vertices.end(), forward->second[anchor.slot].begin(), forward->second[anchor.slot].end());
-      for (int v : vertices) {
-        check_vertex(v, what);
-        list.push_back(s.basis_at({v, v, v}, {1, 0, 0}));
-      }
-    } else {
-      std::array<int, 3> vertices = anchor.vertices;
-      if (anchor.triangle >= 0) {
-        if (anchor.triangle >= rig.triangle_count())
-          throw Error(ErrorKind::kUsage, what + " names triangle " + std::to_string(anchor.triangle) +
-                                             ", the rig has " + std::to_string(rig.triangle_count()))
-              .file(rig.source.string());
-        for (int i = 0; i < 3; ++i) vertices[i] = rig.triangles[anchor.triangle * 3 + i];
-      }
-      for (int v : vertices) check_vertex(v, what);
-      list.push_back(s.basis_at(vertices, anchor.barycentrics));
+      for (int i = 0; i < 3; ++i) vertices[i] = rig.triangles[anchor.triangle * 3 + i];
     }
-    s.candidates.push_back(std::move(list));
+    if (!anchor.contour.empty()) {
+      const auto backward = rig.contours.find(anchor.contour);
+      const auto forward = rig.contours.find(anchor.contour + "_forward");
+      const auto has_slot = [&](const auto& contour) {
+        return contour != rig.contours.end() && anchor.slot >= 0 &&
+               anchor.slot < static_cast<int>(contour->second.size()) && !contour->second[anchor.slot].empty();
+      };
+      if (!has_slot(backward) || !has_slot(forward))
+        throw Error(ErrorKind::kUsage, what + " names slot " + std::to_string(anchor.slot) + " of contours '" +
+                                           anchor.contour + "' and '" + anchor.contour +
+                                           "_forward', which the rig does not have")
+            .file(rig.source.string());
+      basis.contour.kind = EmbeddedPoint::Kind::kContour;
+      basis.contour.contour = anchor.contour;
+      basis.contour.index = anchor.slot;
+      basis.contour_vertices = backward->second[anchor.slot];
+      basis.contour_vertices.insert(basis.contour_vertices.end(), forward->second[anchor.slot].begin(),
+                                    forward->second[anchor.slot].end());
+      for (int v : basis.contour_vertices) {
+        check_vertex(v, what);
+        basis.contour_bases.push_back(s.basis_at({v, v, v}, {1, 0, 0}));
+      }
+    }
+    if (anchor.contour.empty() || anchor.triangle >= 0) {
+      for (int v : vertices) check_vertex(v, what);
+      basis.surface = s.basis_at(vertices, anchor.barycentrics);
+    }
+    s.points.push_back(std::move(basis));
   }
   s.visibility = std::make_unique<VertexVisibility>(rig.triangles, rig.vertex_count, opaque_triangles(rig));
 }
@@ -498,14 +567,15 @@ void LandmarkInitializer::set_identity(std::vector<double> identity) {
 std::vector<std::array<double, 2>> LandmarkInitializer::project(const Pose& pose,
                                                                 const std::vector<double>& weights) const {
   std::vector<std::array<double, 2>> pixels;
-  for (const auto& list : state_->candidates) pixels.push_back(state_->pixel(list.front(), pose, weights));
+  for (const Placement& placement : state_->placed(pose, weights))
+    pixels.push_back(state_->pixel(placement.by_rule(), pose, weights));
   return pixels;
 }
 
 std::vector<std::uint8_t> LandmarkInitializer::visible(const Pose& pose, const std::vector<double>& weights) const {
-  std::vector<int> vertices;
-  for (const auto& list : state_->candidates) vertices.push_back(list.front().visibility_vertex);
-  return state_->vertices_visible(pose, weights, vertices);
+  std::vector<std::uint8_t> seen;
+  for (const Placement& placement : state_->placed(pose, weights)) seen.push_back(placement.seen_by_rule());
+  return seen;
 }
 
 std::vector<double> LandmarkInitializer::residuals(const LandmarkObservation& frame,
@@ -552,7 +622,7 @@ LandmarkFrameInit LandmarkInitializer::first_guess(const LandmarkObservation& fr
     if (s.confident(frame, point)) points.push_back(point);
   if (static_cast<int>(points.size()) < kMinPnpPoints) {
     points.clear();
-    for (int point = 0; point < static_cast<int>(s.candidates.size()); ++point)
+    for (int point = 0; point < static_cast<int>(s.points.size()); ++point)
       if (s.confident(frame, point)) points.push_back(point);
   }
   result.status = FrameStatus::kFailed;
@@ -561,7 +631,7 @@ LandmarkFrameInit LandmarkInitializer::first_guess(const LandmarkObservation& fr
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
   for (int point : points) {
-    const Vec3 x = s.rig_point(s.candidates[point].front(), result.weights);
+    const Vec3 x = s.rig_point(s.points[point].rest(), result.weights);
     object.emplace_back(x[0], x[1], x[2]);
     image.emplace_back(frame.points[2 * point], frame.points[2 * point + 1]);
   }
@@ -589,7 +659,7 @@ LandmarkFrameInit LandmarkInitializer::first_guess(const LandmarkObservation& fr
     result.pose.translation[c] = tvec.at<double>(c);
   }
   std::vector<std::pair<int, const PointBasis*>> used;
-  for (int point : points) used.emplace_back(point, &s.candidates[point].front());
+  for (int point : points) used.emplace_back(point, &s.points[point].rest());
   s.finish(result, frame, used);
   return result;
 }
@@ -609,7 +679,7 @@ std::vector<LandmarkFrameInit> LandmarkInitializer::solve_keyframes(const std::v
     bool any = false;
     for (std::size_t k = 0; k < keyframes.size(); ++k) {
       if (results[k].status != FrameStatus::kOk) continue;
-      // The nearest contour candidate is only meaningful near the answer: the first round (from PnP) fits
+      // Which contour candidate is the outline depends on the pose, and PnP's is rough: the first round fits
       // the fixed points alone, as long as there are later rounds.
       used[k] = s.usable(keyframes[k], results[k], round > 0 || s.options.visibility_rounds < 2);
       s.add_frame(problem, keyframes[k], used[k], poses[k].data(), weights[k].data(),

@@ -37,3 +37,38 @@ facelab_cli_test(cli.render_reviews_the_synthetic_gt 0 "rendered 2" "rig;integra
   render ${_synth}/shot.json --solution ${_synth}/gt.json --out ${_synth}/review)
 set_tests_properties(cli.synth_writes_a_shot PROPERTIES FIXTURES_SETUP synthetic_shot)
 set_tests_properties(cli.render_reviews_the_synthetic_gt PROPERTIES FIXTURES_REQUIRED synthetic_shot)
+
+# The landmark init on a synthetic shot: landmarks --init writes an initial solution that render accepts.
+# dlib68 without a calibrated embedding falls back to rig.json's ibug68 vertices; mediapipe478 has no such
+# fallback, and a cache without its embedding is an error that names the command calibrating one.
+set(_init ${PROJECT_BINARY_DIR}/test-out/cli_init)
+facelab_cli_test(cli.synth_writes_a_shot_for_the_init 0 "gt.json" "rig;integration"
+  synth --rig ${FACELAB_TEST_RIG} --out ${_init} --frames 4 --size 320x240)
+facelab_cli_test(cli.landmarks_init_solves_every_frame 0 "landmark init: 4 frames ok, 0 no face, 0 failed"
+  "rig;integration" landmarks ${_init}/shot.json --plugin dlib68 --out ${_init}/landmarks --init --no-overlays)
+facelab_cli_test(cli.render_reviews_the_init 0 "rendered 4 " "rig;integration"
+  render ${_init}/shot.json --solution ${_init}/landmarks/init.json --out ${_init}/review)
+facelab_cli_test(cli.landmarks_init_without_an_embedding_names_the_calibration 1
+  "rig calibrate-landmarks .*rig.json --plugin mediapipe478" "rig;integration"
+  landmarks ${_init}/shot.json --plugin mediapipe478 --out ${_init}/uncalibrated --init)
+set_tests_properties(cli.landmarks_init_without_an_embedding_names_the_calibration PROPERTIES
+  ENVIRONMENT_MODIFICATION "FACELAB_CACHE=set:${PROJECT_BINARY_DIR}/test-out/cli_init_empty_cache")
+facelab_cli_test(cli.landmarks_init_on_a_plate_is_a_usage_error 2 "--init needs a SHOT" unit
+  landmarks ${FACELAB_TEST_SHARED}/images/astronaut.png --plugin dlib68 --out x --init)
+facelab_cli_test(cli.landmarks_embedding_without_init_is_a_usage_error 2 "--embedding is an option of --init" unit
+  landmarks ${FACELAB_TEST_SHARED}/images/astronaut.png --plugin dlib68 --out x --embedding e.json)
+set_tests_properties(cli.synth_writes_a_shot_for_the_init PROPERTIES FIXTURES_SETUP init_shot)
+set_tests_properties(cli.landmarks_init_solves_every_frame PROPERTIES FIXTURES_REQUIRED init_shot
+  FIXTURES_SETUP init_solution)
+set_tests_properties(cli.landmarks_init_without_an_embedding_names_the_calibration PROPERTIES
+  FIXTURES_REQUIRED init_shot)
+set_tests_properties(cli.render_reviews_the_init PROPERTIES FIXTURES_REQUIRED init_solution)
+
+# A known actor: the same shot with the identity of its ground truth, which the init keeps.
+add_test(NAME cli.known_actor_shot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/with_known_identity.sh
+  ${_init}/shot.json gt.json ${_init}/known_actor.json)
+set_tests_properties(cli.known_actor_shot PROPERTIES LABELS "rig;integration" FIXTURES_REQUIRED init_shot
+  FIXTURES_SETUP known_actor_shot)
+facelab_cli_test(cli.landmarks_init_keeps_a_known_identity 0 "keyframes solved .*identity given"
+  "rig;integration" landmarks ${_init}/known_actor.json --plugin dlib68 --out ${_init}/known --init --no-overlays)
+set_tests_properties(cli.landmarks_init_keeps_a_known_identity PROPERTIES FIXTURES_REQUIRED known_actor_shot)

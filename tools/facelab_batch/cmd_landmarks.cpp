@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iomanip>
 #include <iostream>
 
 #include "arguments.h"
@@ -17,6 +18,7 @@
 #include "facelab/plugin_host.h"
 #include "facelab/shot.h"
 #include "facelab/tracks.h"
+#include "landmark_init_stage.h"
 
 namespace facelab::cli {
 
@@ -34,6 +36,11 @@ Actors: a SHOT's actors, each found from its hint box (on any frame) or, without
 the first frame where all are seen; for a PLATE, face1, face2, ... from left to right. Each face's 'track'
 is the id of its unbroken track, 'actor' the actor it belongs to (null for a face no actor took). Frames
 where an actor has no face are listed per actor, for the solve to mark no_face.
+With --init (a SHOT only), each actor's landmarks then go through the landmark init (PnP, then Ceres on
+keyframes and every other frame from its neighbour) into DIR/init.json (facelab.solution/1): per frame a
+head pose, expression weights and the landmark error, or the status no_face / failed; the identity solved
+for an 'unknown' actor, reused from the solution a known actor names. 'facelab_batch render SHOT
+--solution DIR/init.json' shows it over the plates.
 
   --plugin NAME     the landmark plugin (see 'facelab_batch plugins'); default for a SHOT: the plugin
                     its first actor's 'landmarks' names
@@ -44,6 +51,10 @@ where an actor has no face are listed per actor, for the solve to mark no_face.
                     to the current folder for a plate or a --config given here
   --progress N      log progress every N frames (default 10)
   --no-overlays     write landmarks.json only
+  --init            also write DIR/init.json, the initial solution from the landmarks
+  --embedding FILE  with --init: where the plugin's landmarks sit on the rig (facelab.landmark_embedding/1);
+                    default: the one 'facelab_batch rig calibrate-landmarks RIG --plugin NAME' cached for
+                    the rig and plugin, else (ibug68 only, with a warning) rig.json's ibug68 vertices
 )";
 
 // How far a face may move between frames and still count as "still there" for the detector's tracking mode
@@ -145,7 +156,8 @@ std::string frame_list(const std::vector<int>& numbers) {
 }  // namespace
 
 int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
-  const Arguments a(args, {"plugin", "out", "frames", "config", "progress"}, {"no-overlays", "help"});
+  const Arguments a(args, {"plugin", "out", "frames", "config", "progress", "embedding"},
+                    {"no-overlays", "init", "help"});
   if (a.flag("help")) {
     std::cout << kHelp;
     return kExitOk;
@@ -155,27 +167,33 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
   const auto out = a.value("out");
   if (!out) throw Error(ErrorKind::kUsage, "landmarks needs --out DIR");
   const int progress = a.int_or("progress", 10);
+  const auto embedding = a.value("embedding");
+  if (embedding && !a.flag("init")) throw Error(ErrorKind::kUsage, "--embedding is an option of --init");
 
   PlateSource source;
   std::optional<std::array<int, 2>> frames;
   std::optional<std::vector<TrackedActor>> actors;
+  std::optional<Shot> shot;
   json::Value config = json::Value::object();
   fs::path config_dir = fs::current_path();
   if (input.extension() == ".json") {
-    const Shot shot = read_shot(input);
-    source = shot.plates;
-    frames = shot.frames;
-    config_dir = shot.file.parent_path();
+    shot = read_shot(input);
+    source = shot->plates;
+    frames = shot->frames;
+    config_dir = shot->file.parent_path();
     actors.emplace();
-    for (const ActorSpec& actor : shot.actors) actors->push_back({actor.name, actor.hint});
-    if (!plugin && !shot.actors.empty() && !shot.actors.front().landmark_plugin.empty())
-      plugin = shot.actors.front().landmark_plugin;
-    for (const auto& actor : shot.actors)
+    for (const ActorSpec& actor : shot->actors) actors->push_back({actor.name, actor.hint});
+    if (!plugin && !shot->actors.empty() && !shot->actors.front().landmark_plugin.empty())
+      plugin = shot->actors.front().landmark_plugin;
+    for (const auto& actor : shot->actors)
       if (plugin && actor.landmark_plugin == *plugin) {
         config = actor.landmarks_config;
         break;
       }
   } else {
+    if (a.flag("init"))
+      throw Error(ErrorKind::kUsage, "--init needs a SHOT: a plate has no camera or rig to fit")
+          .file(input.string());
     source.path = input;
   }
   if (!plugin)
@@ -201,6 +219,11 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
   result.layout = detector.info().layout;
   result.point_count = detector.info().point_count;
   result.dimensions = detector.info().dimensions;
+  // Before the frames: a rig without a correspondence for this plugin fails now, not after the whole plate.
+  std::optional<LandmarkInitStage> init;
+  if (a.flag("init"))
+    init.emplace(*shot, detector.info(), detector.model_id(),
+                 embedding ? std::optional<fs::path>(*embedding) : std::nullopt);
 
   const int count = (*frames)[1] - (*frames)[0] + 1;
   int with_face = 0;
@@ -247,6 +270,14 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
   }
   if (tracks.unassigned_faces > 0) std::cout << "  " << tracks.unassigned_faces << " faces belong to no actor\n";
   std::cout << "wrote " << file.string() << "\n";
+  if (init) {
+    const fs::path solution = fs::path(*out) / "init.json";
+    const InitSummary summary = init->run(result, solution, progress);
+    std::cout << "landmark init: " << summary.ok << " frames ok, " << summary.no_face << " no face, "
+              << summary.failed << " failed; mean landmark error " << std::setprecision(3) << summary.mean_error_px
+              << " px\n"
+              << "wrote " << solution.string() << "\n";
+  }
   return kExitOk;
 }
 

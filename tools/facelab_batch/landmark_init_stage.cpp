@@ -1,0 +1,254 @@
+#include "landmark_init_stage.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+
+#include "facelab/error.h"
+#include "facelab/landmark_embedding.h"
+#include "facelab/landmark_init.h"
+#include "facelab/log.h"
+#include "facelab/plugin_host.h"
+#include "facelab/rig.h"
+#include "facelab/solution.h"
+#include "facelab/tracks.h"
+
+namespace facelab::cli {
+namespace fs = std::filesystem;
+
+struct LandmarkInitStage::Actor {
+  const ActorSpec* spec = nullptr;
+  Rig rig;
+  LandmarkCorrespondence correspondence;
+  std::optional<std::vector<double>> known_identity;  // from the solution ActorSpec::identity names
+};
+
+namespace {
+
+double elapsed_ms(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
+}
+
+// `path` as a solution file in `folder` names it (DESIGN.md §8: paths relative to the file).
+std::string relative_to(const fs::path& path, const fs::path& folder) {
+  return fs::absolute(path).lexically_normal().lexically_relative(fs::absolute(folder).lexically_normal()).string();
+}
+
+// The identity of a known actor: the same-named actor of the solution its spec names.
+std::vector<double> known_identity(const ActorSpec& spec) {
+  const fs::path file(spec.identity);
+  const Solution solution = read_solution(file);
+  const SolvedActor* solved = solution.find_actor(spec.name);
+  if (!solved)
+    throw Error(ErrorKind::kValidation, "actor '" + spec.name + "' has its identity from this solution, which "
+                                        "has no actor of that name").file(file.string()).key("actors");
+  return solved->identity;
+}
+
+LandmarkCorrespondence choose_correspondence(const Rig& rig, const LandmarkDetectorInfo& detector,
+                                             const std::string& model_id,
+                                             const std::optional<fs::path>& embedding_file) {
+  const auto from_file = [&](const fs::path& file) {
+    const LandmarkEmbedding embedding = read_landmark_embedding(file, rig);
+    if (embedding.layout != detector.layout)
+      throw Error(ErrorKind::kValidation, "the embedding is for layout " + embedding.layout + ", plugin " +
+                                              detector.name + " gives " + detector.layout)
+          .file(file.string()).key("layout");
+    log::info("landmark init: ", rig.name, " ", detector.layout, " points from ", file.string());
+    return LandmarkCorrespondence::from_embedding(embedding);
+  };
+  if (embedding_file) return from_file(*embedding_file);
+  const fs::path cached = landmark_embedding_cache_path(rig, detector.name, model_id);
+  if (fs::exists(cached)) return from_file(cached);
+  const std::string calibrate =
+      "facelab_batch rig calibrate-landmarks " + rig.source.string() + " --plugin " + detector.name;
+  if (detector.layout == "ibug68" && rig.landmarks.count("ibug68")) {
+    log::warning("landmark init: no calibrated ", detector.name, " embedding for ", rig.name,
+                 "; using rig.json's ibug68 vertices with the jaw on its contour. A calibrated embedding fits "
+                 "the detector better: ", calibrate);
+    return LandmarkCorrespondence::from_vertex_set(rig, "ibug68", "jaw");
+  }
+  throw Error(ErrorKind::kValidation, "no landmark embedding of this rig for plugin " + detector.name + " (" +
+                                          detector.layout + " layout, looked in " + cached.string() +
+                                          "); calibrate one with: " + calibrate)
+      .file(rig.source.string());
+}
+
+// The actor's landmarks on each frame of the file; a frame where it has no face gets an empty observation.
+std::vector<LandmarkObservation> observations_of(const LandmarkFile& landmarks, const std::string& actor) {
+  std::vector<LandmarkObservation> observations;
+  for (const LandmarkFrame& frame : landmarks.frames) {
+    LandmarkObservation observation;
+    observation.frame = frame.frame;
+    if (const FaceLandmarks* face = actor_face(frame, actor)) {
+      for (int i = 0; i < landmarks.point_count; ++i) {
+        observation.points.push_back(static_cast<float>(face->points[i * landmarks.dimensions]));
+        observation.points.push_back(static_cast<float>(face->points[i * landmarks.dimensions + 1]));
+      }
+      observation.confidence.assign(face->confidence.begin(), face->confidence.end());
+    }
+    observations.push_back(std::move(observation));
+  }
+  return observations;
+}
+
+// A face the init can use: a confident point (LandmarkInitializer's own test).
+bool has_face(const LandmarkObservation& observation, double min_confidence) {
+  for (std::size_t i = 0; i < observation.confidence.size(); ++i)
+    if (observation.confidence[i] >= min_confidence && std::isfinite(observation.points[2 * i]) &&
+        std::isfinite(observation.points[2 * i + 1]))
+      return true;
+  return false;
+}
+
+// The keyframes LandmarkInitializer::run picks: up to max_keyframes, evenly spread over the frames with a
+// face. The stage runs the init's pieces itself to log per-frame progress, which run() does not report.
+std::vector<int> keyframes_of(const std::vector<LandmarkObservation>& observations,
+                              const LandmarkInitOptions& options) {
+  std::vector<int> with_face;
+  for (int i = 0; i < static_cast<int>(observations.size()); ++i)
+    if (has_face(observations[i], options.min_confidence)) with_face.push_back(i);
+  const int count = std::min<int>(std::max(1, options.max_keyframes), static_cast<int>(with_face.size()));
+  std::vector<int> keyframes;
+  for (int k = 0; k < count; ++k)
+    keyframes.push_back(with_face[count == 1 ? 0 : std::lround(k * (with_face.size() - 1.0) / (count - 1))]);
+  return keyframes;
+}
+
+// Why the init found no pose on a frame with a face: too few points for PnP, or none it could place.
+std::string failure_reason(const LandmarkObservation& observation, const LandmarkInitOptions& options) {
+  const auto confident = std::count_if(observation.confidence.begin(), observation.confidence.end(),
+                                       [&](float c) { return c >= options.min_confidence; });
+  if (confident < 6)
+    return "only " + std::to_string(confident) + " landmarks with confidence >= " +
+           std::to_string(options.min_confidence) + " (PnP needs 6)";
+  return "PnP found no head pose in front of the camera";
+}
+
+SolvedFrame solved_frame(const LandmarkFrameInit& init, const LandmarkObservation& observation,
+                         const LandmarkInitOptions& options) {
+  SolvedFrame frame;
+  frame.frame = init.frame;
+  frame.status = init.status;
+  if (init.status == FrameStatus::kOk) {
+    frame.pose = init.pose;
+    frame.weights = init.weights;
+    frame.landmark_error_px = init.reprojection_error_px;
+  } else if (init.status == FrameStatus::kFailed) {
+    frame.reason = failure_reason(observation, options);
+  }
+  return frame;
+}
+
+}  // namespace
+
+LandmarkInitStage::LandmarkInitStage(const Shot& shot, const LandmarkDetectorInfo& detector,
+                                     const std::string& model_id, const std::optional<fs::path>& embedding)
+    : shot_(shot) {
+  for (const ActorSpec& spec : shot.actors) {
+    auto actor = std::make_unique<Actor>();
+    actor->spec = &spec;
+    if (spec.identity != "unknown" && spec.identity != "rig") actor->known_identity = known_identity(spec);
+    // The identity modes the init uses are those the solution stores, and its rig_hash covers exactly the
+    // modes loaded: load as many as render_review will (the identity's length).
+    Rig all = load_rig(spec.rig);
+    int modes = std::min(all.identity_solver_modes, all.identity_count());
+    if (actor->known_identity) {
+      if (static_cast<int>(actor->known_identity->size()) > all.identity_count())
+        throw Error(ErrorKind::kValidation, "actor '" + spec.name + "' has " +
+                                                std::to_string(actor->known_identity->size()) +
+                                                " identity weights, its rig " + std::to_string(all.identity_count()) +
+                                                " modes")
+            .file(spec.identity).key("actors.identity");
+      modes = std::max<int>(modes, actor->known_identity->size());
+    }
+    RigLoadOptions load;
+    load.identity_modes = modes;
+    actor->rig = modes == all.identity_count() ? std::move(all) : load_rig(spec.rig, load);
+    actor->correspondence = choose_correspondence(actor->rig, detector, model_id, embedding);
+    actors_.push_back(std::move(actor));
+  }
+}
+
+LandmarkInitStage::~LandmarkInitStage() = default;
+
+InitSummary LandmarkInitStage::run(const LandmarkFile& landmarks, const fs::path& solution_file, int progress) {
+  const fs::path folder = solution_file.parent_path();
+  Solution solution;
+  solution.shot = relative_to(shot_.file, folder);
+  solution.camera = shot_.camera;
+  InitSummary summary;
+  double error_sum = 0;
+  for (const auto& actor : actors_) {
+    const std::string& name = actor->spec->name;
+    const std::vector<LandmarkObservation> observations = observations_of(landmarks, name);
+    LandmarkInitOptions options;
+    options.solve_identity = actor->spec->identity == "unknown";
+    options.identity_modes = actor->rig.identity_count();
+    LandmarkInitializer init(actor->rig, shot_.camera, actor->correspondence, options);
+    if (!options.solve_identity) init.set_identity(actor->known_identity.value_or(std::vector<double>{}));
+
+    SolvedActor solved;
+    solved.name = name;
+    solved.rig = relative_to(actor->rig.source, folder);
+    solved.rig_hash = actor->rig.content_hash;
+    solved.expressions = actor->rig.expression_names;
+
+    const std::vector<int> keyframes = keyframes_of(observations, options);
+    std::vector<LandmarkObservation> key_observations;
+    for (int i : keyframes) key_observations.push_back(observations[i]);
+    auto start = std::chrono::steady_clock::now();
+    const std::vector<LandmarkFrameInit> key_results = init.solve_keyframes(key_observations);
+    if (keyframes.empty()) {
+      log::warning("landmark init: ", name, ": no face on any frame");
+    } else {
+      std::string key_frames;
+      for (const LandmarkObservation& key : key_observations) key_frames += " " + std::to_string(key.frame);
+      log::info("landmark init: ", name, ": ", keyframes.size(), " keyframes solved (frames", key_frames, ", ",
+                options.solve_identity ? "identity solved" : "identity given", ") in ",
+                static_cast<int>(elapsed_ms(start)), " ms");
+    }
+    start = std::chrono::steady_clock::now();
+    LandmarkFrameInit previous;
+    std::size_t next_key = 0;
+    for (std::size_t i = 0; i < observations.size(); ++i) {
+      LandmarkFrameInit result;  // no_face unless solved
+      result.frame = observations[i].frame;
+      if (next_key < keyframes.size() && keyframes[next_key] == static_cast<int>(i))
+        result = key_results[next_key++];
+      else if (has_face(observations[i], options.min_confidence))
+        result = init.track(observations[i], previous);
+      if (result.status == FrameStatus::kOk) previous = result;
+      solved.frames.push_back(solved_frame(result, observations[i], options));
+      const std::size_t done = i + 1;
+      if (progress > 0 && (done % progress == 0 || done == observations.size()))
+        log::info("landmark init: ", name, ": ", done, "/", observations.size(), " frames, ",
+                  static_cast<int>(elapsed_ms(start) / done), " ms/frame");
+    }
+    solved.identity = init.identity();
+
+    int ok = 0, no_face = 0, failed = 0;
+    double actor_error = 0;
+    for (const SolvedFrame& frame : solved.frames) {
+      ok += frame.status == FrameStatus::kOk;
+      no_face += frame.status == FrameStatus::kNoFace;
+      failed += frame.status == FrameStatus::kFailed;
+      if (frame.landmark_error_px) actor_error += *frame.landmark_error_px;
+    }
+    std::cout << "  " << name << ": init ok on " << ok << " of " << solved.frames.size() << " frames, no face on "
+              << no_face << ", failed on " << failed << "; mean landmark error "
+              << std::setprecision(3) << (ok ? actor_error / ok : 0.0) << " px (RMS per frame)\n";
+    summary.ok += ok;
+    summary.no_face += no_face;
+    summary.failed += failed;
+    error_sum += actor_error;
+    solution.actors.push_back(std::move(solved));
+  }
+  summary.mean_error_px = summary.ok ? error_sum / summary.ok : 0;
+  write_solution(solution_file, solution);
+  return summary;
+}
+
+}  // namespace facelab::cli

@@ -223,6 +223,29 @@ TEST(LandmarkInit, FrameWithoutLandmarksIsNoFaceAndTheOthersStillSolve) {
   }
 }
 
+TEST(LandmarkInit, ProgressCountsTheKeyframesThenEveryOtherFrame) {
+  std::mt19937 random(6);
+  const std::vector<double> identity = random_identity(random);
+  std::vector<LandmarkObservation> frames;
+  for (int f = 0; f < 6; ++f) frames.push_back(observe(random_truth(random, 2.0 * f), identity, f + 1, random));
+  frames[3] = LandmarkObservation{4, {}, {}};
+  LandmarkInitOptions options;
+  options.max_keyframes = 2;
+  std::vector<std::pair<int, int>> calls;
+  initializer(options).run(frames, [&](int done, int total) { calls.emplace_back(done, total); });
+  const std::vector<std::pair<int, int>> expected = {{2, 6}, {3, 6}, {4, 6}, {5, 6}, {6, 6}};
+  EXPECT_EQ(calls, expected);
+}
+
+TEST(LandmarkInit, TooFewConfidentPointsFailWithAReason) {
+  std::mt19937 random(8);
+  LandmarkObservation frame = observe(random_truth(random, 0), random_identity(random), 3, random);
+  std::fill(frame.confidence.begin() + 5, frame.confidence.end(), 0.0f);
+  const LandmarkFrameInit result = initializer().first_guess(frame);
+  EXPECT_EQ(result.status, FrameStatus::kFailed);
+  EXPECT_NE(result.reason.find("only 5 landmarks"), std::string::npos) << result.reason;
+}
+
 TEST(LandmarkInit, PointsWithoutConfidenceAreNotUsed) {
   std::mt19937 random(9);
   LandmarkObservation frame = observe(random_truth(random, 0), random_identity(random), 1, random);

@@ -1,8 +1,6 @@
 #include "landmark_init_stage.h"
 
-#include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <iomanip>
 #include <iostream>
 
@@ -94,41 +92,7 @@ std::vector<LandmarkObservation> observations_of(const LandmarkFile& landmarks, 
   return observations;
 }
 
-// A face the init can use: a confident point (LandmarkInitializer's own test).
-bool has_face(const LandmarkObservation& observation, double min_confidence) {
-  for (std::size_t i = 0; i < observation.confidence.size(); ++i)
-    if (observation.confidence[i] >= min_confidence && std::isfinite(observation.points[2 * i]) &&
-        std::isfinite(observation.points[2 * i + 1]))
-      return true;
-  return false;
-}
-
-// The keyframes LandmarkInitializer::run picks: up to max_keyframes, evenly spread over the frames with a
-// face. The stage runs the init's pieces itself to log per-frame progress, which run() does not report.
-std::vector<int> keyframes_of(const std::vector<LandmarkObservation>& observations,
-                              const LandmarkInitOptions& options) {
-  std::vector<int> with_face;
-  for (int i = 0; i < static_cast<int>(observations.size()); ++i)
-    if (has_face(observations[i], options.min_confidence)) with_face.push_back(i);
-  const int count = std::min<int>(std::max(1, options.max_keyframes), static_cast<int>(with_face.size()));
-  std::vector<int> keyframes;
-  for (int k = 0; k < count; ++k)
-    keyframes.push_back(with_face[count == 1 ? 0 : std::lround(k * (with_face.size() - 1.0) / (count - 1))]);
-  return keyframes;
-}
-
-// Why the init found no pose on a frame with a face: too few points for PnP, or none it could place.
-std::string failure_reason(const LandmarkObservation& observation, const LandmarkInitOptions& options) {
-  const auto confident = std::count_if(observation.confidence.begin(), observation.confidence.end(),
-                                       [&](float c) { return c >= options.min_confidence; });
-  if (confident < 6)
-    return "only " + std::to_string(confident) + " landmarks with confidence >= " +
-           std::to_string(options.min_confidence) + " (PnP needs 6)";
-  return "PnP found no head pose in front of the camera";
-}
-
-SolvedFrame solved_frame(const LandmarkFrameInit& init, const LandmarkObservation& observation,
-                         const LandmarkInitOptions& options) {
+SolvedFrame solved_frame(const LandmarkFrameInit& init) {
   SolvedFrame frame;
   frame.frame = init.frame;
   frame.status = init.status;
@@ -136,8 +100,8 @@ SolvedFrame solved_frame(const LandmarkFrameInit& init, const LandmarkObservatio
     frame.pose = init.pose;
     frame.weights = init.weights;
     frame.landmark_error_px = init.reprojection_error_px;
-  } else if (init.status == FrameStatus::kFailed) {
-    frame.reason = failure_reason(observation, options);
+  } else {
+    frame.reason = init.reason;
   }
   return frame;
 }
@@ -196,38 +160,27 @@ InitSummary LandmarkInitStage::run(const LandmarkFile& landmarks, const fs::path
     solved.rig_hash = actor->rig.content_hash;
     solved.expressions = actor->rig.expression_names;
 
-    const std::vector<int> keyframes = keyframes_of(observations, options);
-    std::vector<LandmarkObservation> key_observations;
-    for (int i : keyframes) key_observations.push_back(observations[i]);
-    auto start = std::chrono::steady_clock::now();
-    const std::vector<LandmarkFrameInit> key_results = init.solve_keyframes(key_observations);
-    if (keyframes.empty()) {
-      log::warning("landmark init: ", name, ": no face on any frame");
-    } else {
-      std::string key_frames;
-      for (const LandmarkObservation& key : key_observations) key_frames += " " + std::to_string(key.frame);
-      log::info("landmark init: ", name, ": ", keyframes.size(), " keyframes solved (frames", key_frames, ", ",
-                options.solve_identity ? "identity solved" : "identity given", ") in ",
-                static_cast<int>(elapsed_ms(start)), " ms");
-    }
-    start = std::chrono::steady_clock::now();
-    LandmarkFrameInit previous;
-    std::size_t next_key = 0;
-    for (std::size_t i = 0; i < observations.size(); ++i) {
-      LandmarkFrameInit result;  // no_face unless solved
-      result.frame = observations[i].frame;
-      if (next_key < keyframes.size() && keyframes[next_key] == static_cast<int>(i))
-        result = key_results[next_key++];
-      else if (has_face(observations[i], options.min_confidence))
-        result = init.track(observations[i], previous);
-      if (result.status == FrameStatus::kOk) previous = result;
-      solved.frames.push_back(solved_frame(result, observations[i], options));
-      const std::size_t done = i + 1;
-      if (progress > 0 && (done % progress == 0 || done == observations.size()))
-        log::info("landmark init: ", name, ": ", done, "/", observations.size(), " frames, ",
-                  static_cast<int>(elapsed_ms(start) / done), " ms/frame");
-    }
-    solved.identity = init.identity();
+    // The first call comes when the keyframes are solved, then one per further frame.
+    auto since = std::chrono::steady_clock::now();
+    int keyframes = -1;
+    const LandmarkInitResult result = init.run(observations, [&](int done, int total) {
+      if (keyframes < 0) {
+        keyframes = done;
+        if (done == 0) {
+          log::warning("landmark init: ", name, ": no face on any frame");
+        } else {
+          log::info("landmark init: ", name, ": ", done, " keyframes solved (",
+                    options.solve_identity ? "identity solved" : "identity given", ") in ",
+                    static_cast<int>(elapsed_ms(since)), " ms");
+        }
+        since = std::chrono::steady_clock::now();
+      } else if (progress > 0 && (done % progress == 0 || done == total)) {
+        log::info("landmark init: ", name, ": ", done, "/", total, " frames, ",
+                  static_cast<int>(elapsed_ms(since) / (done - keyframes)), " ms/frame");
+      }
+    });
+    for (const LandmarkFrameInit& frame : result.frames) solved.frames.push_back(solved_frame(frame));
+    solved.identity = result.identity;
 
     int ok = 0, no_face = 0, failed = 0;
     double actor_error = 0;

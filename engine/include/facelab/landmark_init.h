@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -86,6 +87,7 @@ struct LandmarkFrameInit {
   double reprojection_error_px = 0;  // RMS over the points used
   int landmarks_used = 0;          // confident and visible points
   std::vector<int> used;           // their indices, increasing
+  std::string reason;              // why, when the status is kFailed
 };
 
 struct LandmarkInitResult {
@@ -108,8 +110,10 @@ class LandmarkInitializer {
 
   // The whole init: keyframes jointly (identity too when solve_identity), then every other frame from its
   // neighbour's result with the identity fixed. A frame without landmarks gets kNoFace and the rest go on.
+  // `progress` (optional) gets (frames done, frames): once the keyframes are solved, then after each frame.
   // Error(kUsage) when an observation's point count is not the layout's.
-  LandmarkInitResult run(const std::vector<LandmarkObservation>& frames);
+  LandmarkInitResult run(const std::vector<LandmarkObservation>& frames,
+                         const std::function<void(int, int)>& progress = {});
 
   // The pieces, for tests and benchmarks.
 

@@ -437,6 +437,7 @@ struct LandmarkInitializer::State {
     result.landmarks_used = static_cast<int>(used.size());
     result.reprojection_error_px = used.empty() ? 0 : std::sqrt(sum / used.size());
     result.status = FrameStatus::kOk;
+    result.reason.clear();
   }
 
   // `joint`: several keyframes coupled only through the identity, whose normal equations are mostly zero:
@@ -626,7 +627,11 @@ LandmarkFrameInit LandmarkInitializer::first_guess(const LandmarkObservation& fr
       if (s.confident(frame, point)) points.push_back(point);
   }
   result.status = FrameStatus::kFailed;
-  if (static_cast<int>(points.size()) < kMinPnpPoints) return result;
+  if (static_cast<int>(points.size()) < kMinPnpPoints) {
+    result.reason = "only " + std::to_string(points.size()) + " landmarks with confidence >= " +
+                    std::to_string(s.options.min_confidence) + " (PnP needs " + std::to_string(kMinPnpPoints) + ")";
+    return result;
+  }
 
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
@@ -645,8 +650,10 @@ LandmarkFrameInit LandmarkInitializer::first_guess(const LandmarkObservation& fr
   // EPnP needs no start; the iterative (LM) refinement from it fixes EPnP's bias on few noisy points.
   if (!cv::solvePnP(object, image, k, distortion, rvec, tvec, false, cv::SOLVEPNP_EPNP) ||
       !cv::solvePnP(object, image, k, distortion, rvec, tvec, true, cv::SOLVEPNP_ITERATIVE) ||
-      tvec.at<double>(2) <= 0)
+      tvec.at<double>(2) <= 0) {
+    result.reason = "PnP on " + std::to_string(points.size()) + " landmarks found no head pose in front of the camera";
     return result;
+  }
 
   // OpenCV: X_cam = R_cv·X + t. FaceLab: R = Exp(r)·R₀, so Exp(r) = R_cv·R₀ᵀ (R₀ is its own transpose).
   cv::Matx33d r_cv;
@@ -728,7 +735,8 @@ LandmarkFrameInit LandmarkInitializer::track(const LandmarkObservation& frame, c
   return result;
 }
 
-LandmarkInitResult LandmarkInitializer::run(const std::vector<LandmarkObservation>& frames) {
+LandmarkInitResult LandmarkInitializer::run(const std::vector<LandmarkObservation>& frames,
+                                            const std::function<void(int, int)>& progress) {
   const State& s = *state_;
   for (const LandmarkObservation& frame : frames) s.check_observation(frame);
   LandmarkInitResult result;
@@ -743,19 +751,20 @@ LandmarkInitResult LandmarkInitializer::run(const std::vector<LandmarkObservatio
   std::vector<LandmarkObservation> keyframes;
   for (int i : result.keyframes) keyframes.push_back(frames[i]);
   const std::vector<LandmarkFrameInit> solved = solve_keyframes(keyframes);
+  const int total = static_cast<int>(frames.size());
+  int done = static_cast<int>(keyframes.size());
+  if (progress) progress(done, total);
 
   LandmarkFrameInit previous;
   std::size_t next_key = 0;
   for (int i = 0; i < static_cast<int>(frames.size()); ++i) {
     if (next_key < result.keyframes.size() && result.keyframes[next_key] == i) {
       result.frames.push_back(solved[next_key++]);
-    } else if (!s.has_face(frames[i])) {
+    } else {
       LandmarkFrameInit none;
       none.frame = frames[i].frame;
-      result.frames.push_back(none);
-      continue;
-    } else {
-      result.frames.push_back(track(frames[i], previous));
+      result.frames.push_back(s.has_face(frames[i]) ? track(frames[i], previous) : none);
+      if (progress) progress(++done, total);
     }
     if (result.frames.back().status == FrameStatus::kOk) previous = result.frames.back();
   }

@@ -55,3 +55,10 @@ facelab_add_test(test_faces_landmark_init_mediapipe SOURCES test_landmark_init_m
 target_compile_definitions(test_faces_landmark_init_mediapipe PRIVATE
   FACELAB_TEST_PLUGIN_DIR="$<TARGET_FILE_DIR:mediapipe478>")
 add_dependencies(test_faces_landmark_init_mediapipe mediapipe478)
+
+facelab_add_test(test_faces_landmark_init_profile SOURCES test_landmark_init_profile.cpp
+  LIBS facelab_landmark_init facelab_landmark_embedding facelab_faces facelab_render facelab_rig
+  LABELS rig integration)
+target_compile_definitions(test_faces_landmark_init_profile PRIVATE
+  FACELAB_TEST_PLUGIN_DIR="$<TARGET_FILE_DIR:mediapipe478>")
+add_dependencies(test_faces_landmark_init_profile mediapipe478 dlib68)

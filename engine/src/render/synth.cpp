@@ -273,9 +273,9 @@ Vec3 framing_translation(const Rig& rig, const Intrinsics& camera, double face_h
   // The landmarks' centre c sits at R₀·c + t at yaw 0; Ry·R₀·c + t' puts it there at any yaw.
   const Vec3 centre = Pose{}.to_camera({0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])});
   const double yaw = yaw_deg * kPi / 180.0;
-  const double turned_x = std::cos(yaw) * centre[0] + std::sin(yaw) * centre[2];
-  const double turned_z = -std::sin(yaw) * centre[0] + std::cos(yaw) * centre[2];
-  return {centre[0] - turned_x - front[0], -front[1], depth - front[2] + centre[2] - turned_z};
+  const double shift_x = centre[0] - (std::cos(yaw) * centre[0] + std::sin(yaw) * centre[2]);
+  const double shift_z = centre[2] - (-std::sin(yaw) * centre[0] + std::cos(yaw) * centre[2]);
+  return {shift_x - front[0], -front[1], (depth - front[2]) + shift_z};  // the shifts are exactly 0 at yaw 0
 }
 
 namespace {

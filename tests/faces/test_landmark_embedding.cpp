@@ -155,6 +155,96 @@ TEST_F(LandmarkEmbeddingFile, SurfacePointMovesWithItsTriangle) {
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(shifted[c] - rest[c], 1.5f, 1e-5f);
 }
 
+// four_points with refits of its first surface point at yaw -30 and +30 (the second keeps its own).
+LandmarkEmbedding with_turned_points(LandmarkEmbedding e, int left_triangle, int right_triangle) {
+  for (const auto& [yaw, triangle] : {std::pair{-30.0, left_triangle}, std::pair{30.0, right_triangle}}) {
+    YawPoints turned;
+    turned.yaw_deg = yaw;
+    turned.points.resize(e.points.size());
+    turned.points[0].triangle = triangle;
+    turned.points[0].barycentrics = {0.5f, 0.25f};
+    e.by_yaw.push_back(turned);
+  }
+  return e;
+}
+
+// A pose at distance 80 straight ahead, turned by yaw about the camera's vertical.
+Pose turned_pose(double yaw_deg) {
+  Pose pose;
+  pose.rotation = {0, yaw_deg * kPi / 180, 0};
+  pose.translation = {0, 0, 80};
+  return pose;
+}
+
+TEST_F(LandmarkEmbeddingFile, RoundTripsTurnedHeadPoints) {
+  const fs::path path = test::scratch_dir() / "embedding.json";
+  const LandmarkEmbedding written = with_turned_points(four_points(), 30, 40);
+  write_landmark_embedding(path, written);
+  const LandmarkEmbedding read = read_landmark_embedding(path, *rig_);
+  ASSERT_EQ(read.by_yaw.size(), 2u);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_EQ(read.by_yaw[j].yaw_deg, written.by_yaw[j].yaw_deg);
+    ASSERT_EQ(read.by_yaw[j].points.size(), 4u);
+    EXPECT_EQ(read.by_yaw[j].points[0].triangle, written.by_yaw[j].points[0].triangle);
+    EXPECT_EQ(read.by_yaw[j].points[0].barycentrics, written.by_yaw[j].points[0].barycentrics);
+    EXPECT_EQ(read.by_yaw[j].points[1].triangle, -1);
+  }
+}
+
+TEST_F(LandmarkEmbeddingFile, RefusesTurnedHeadYawsThatDoNotIncrease) {
+  const fs::path path = test::scratch_dir() / "embedding.json";
+  write_landmark_embedding(path, with_turned_points(four_points(), 30, 40));
+  json::Value doc = json::parse_file(path);
+  doc["by_yaw"][1]["yaw_deg"] = -30.0;
+  std::ofstream(path) << json::dump(doc);
+  const Error e = test::capture_error([&] { read_landmark_embedding(path, *rig_); });
+  EXPECT_EQ(e.kind(), ErrorKind::kValidation);
+  EXPECT_EQ(e.key_name(), "by_yaw[1].yaw_deg");
+}
+
+TEST(ViewYaw, IsZeroFacingTheCameraAndFollowsTheTurn) {
+  EXPECT_NEAR(view_yaw_deg(turned_pose(0)), 0.0, 1e-9);
+  EXPECT_NEAR(view_yaw_deg(turned_pose(60)), 60.0, 1e-9);
+  EXPECT_NEAR(view_yaw_deg(turned_pose(-25)), -25.0, 1e-9);
+}
+
+// A head off to the side but turned to look into the lens faces the camera.
+TEST(ViewYaw, CountsTheTurnFromTheDirectionOfTheCamera) {
+  Pose pose = turned_pose(0);
+  pose.translation = {80, 0, 80};
+  pose.rotation = {0, -45 * kPi / 180, 0};
+  EXPECT_NEAR(view_yaw_deg(pose), -90.0, 1e-9);
+  pose.rotation = {0, 45 * kPi / 180, 0};
+  EXPECT_NEAR(view_yaw_deg(pose), 0.0, 1e-9);
+}
+
+TEST(YawBlend, InterpolatesBetweenNeighboursAndClampsBeyondTheEnds) {
+  const std::vector<double> yaws = {-40, -20, 0, 20, 40};
+  const YawBlend mid = yaw_blend(yaws, 25);
+  EXPECT_EQ(mid.first, 3);
+  EXPECT_EQ(mid.second, 4);
+  EXPECT_NEAR(mid.t, 0.25, 1e-12);
+  const YawBlend beyond = yaw_blend(yaws, 70);
+  EXPECT_EQ(beyond.first, 4);
+  EXPECT_EQ(beyond.second, 4);
+  EXPECT_EQ(yaw_blend(yaws, -90).first, 0);
+}
+
+TEST_F(LandmarkEmbeddingFile, TurnedHeadPointsBlendWithTheViewYaw) {
+  const LandmarkEmbedding plain = four_points();
+  const LandmarkEmbedding e = with_turned_points(plain, 30, 40);
+  LandmarkEmbedding left = plain, right = plain;
+  left.points[0] = e.by_yaw[0].points[0];
+  right.points[0] = e.by_yaw[1].points[0];
+  const Pose pose = turned_pose(15);  // three quarters of the way from -30 to +30
+  const auto blended = evaluate_embedding(e, *rig_, rig_->neutral, pose);
+  const auto a = evaluate_embedding(left, *rig_, rig_->neutral, pose);
+  const auto b = evaluate_embedding(right, *rig_, rig_->neutral, pose);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(blended[c], 0.25 * a[c] + 0.75 * b[c], 1e-4) << c;
+  const auto own = evaluate_embedding(plain, *rig_, rig_->neutral, pose);
+  for (int c = 3; c < 6; ++c) EXPECT_EQ(blended[c], own[c]) << "the second point keeps its own";
+}
+
 TEST_F(LandmarkEmbeddingFile, EvaluationRefusesAnotherTopology) {
   LandmarkEmbedding e = four_points();
   e.topology_hash = "0123456789abcdef";

@@ -80,7 +80,7 @@ TEST_F(LandmarkCalibration, Dlib68EmbeddingMatchesHeldOutDetections) {
   const EmbeddingAccuracy accuracy = measure_embedding(*context_, *rig_, detector, embedding, held_out());
   print("dlib68 calibrated", accuracy);
   EXPECT_GE(accuracy.renders, kHeldOutRenders / 2);
-  // Measured: jaw 9.46, brows 4.80, eyes 8.06, nose 2.66, mouth 3.24 (medians 7.98, 4.11, 5.56, 2.46, 2.90).
+  // Measured: jaw 9.05, brows 4.61, eyes 8.10, nose 2.58, mouth 3.17 (medians 7.51, 3.51, 5.30, 2.22, 2.67).
   // dlib's HOG + 68-point model misreads these renders: on closed or upturned eyes it puts the eye contour
   // 10-20 px too high, onto the brows, and its jawline wanders by ~10 px (the in-sample fit of the jaw points
   // is no better), so 2 px is out of reach for this detector whatever the embedding.
@@ -107,9 +107,10 @@ TEST_F(LandmarkCalibration, Mediapipe478EmbeddingMatchesHeldOutDetections) {
   const EmbeddingAccuracy accuracy = measure_embedding(*context_, *rig_, detector, embedding, held_out());
   print("mediapipe478 calibrated", accuracy);
   EXPECT_GE(accuracy.renders, kHeldOutRenders / 2);
-  // Measured: eyes 1.73, iris 1.61, mouth 1.42, nose 1.96, brows 2.37, jaw (the face oval) 4.85. 48 or 96
-  // calibration renders give the same, and `rig calibrate-landmarks` (200, 50 held out) eyes 1.56, iris 1.44,
-  // mouth 1.53, nose 2.04, brows 2.41, jaw 4.52: the rest is the detector's scatter on these renders (the
+  // Measured: eyes 1.58, iris 1.61, mouth 1.46, nose 1.89, brows 2.39, jaw (the face oval) 4.40 (before the
+  // per-yaw refits: 1.73, 1.61, 1.42, 1.96, 2.37, 4.85). 48 or 96 calibration renders gave the same, and
+  // `rig calibrate-landmarks` (200, 50 held out) eyes 1.56, iris 1.44, mouth 1.53, nose 2.04, brows 2.41,
+  // jaw 4.52 before the refits: the rest is the detector's scatter on these renders (the
   // oval's forehead and cheek points have no edge to hold them on a bald head); no jaw contour fits the oval
   // better than a surface point. The nose sits at the 2 px edge, so its bound leaves room.
   expect_within(accuracy, {{"eyes", 2}, {"iris", 2}, {"mouth", 2}, {"nose", 2.25}, {"brows", 2.75}, {"jaw", 5.5}});

@@ -368,6 +368,37 @@ TEST(LandmarkInit, EmbeddedSurfacePointAtATriangleCornerProjectsAsThatVertex) {
   EXPECT_NEAR(embedded[0][1], expected[0][1], 1e-9);
 }
 
+// A surface point refitted for turned heads (LandmarkEmbedding::by_yaw) sits where the embedding puts it.
+TEST(LandmarkInit, PointsRefittedPerYawProjectWhereTheEmbeddingPutsThem) {
+  LandmarkEmbedding embedding;
+  embedding.layout = "two";
+  embedding.topology_hash = rig().topology_hash;
+  EmbeddedPoint own, turned;
+  own.triangle = 5000;
+  own.barycentrics = {0.2f, 0.3f};
+  turned.triangle = 6000;
+  turned.barycentrics = {0.5f, 0.1f};
+  embedding.points = {own, own};
+  for (double yaw : {-20.0, 20.0}) embedding.by_yaw.push_back({yaw, {turned, EmbeddedPoint{}}});
+  embedding.by_yaw[0].points[0].triangle = 5000;  // from the point's own triangle at -20 to 6000 at +20
+  std::mt19937 random(23);
+  const Truth truth = random_truth(random, 10);
+  const Truth neutral{truth.pose, std::vector<double>(rig().expression_count(), 0.0)};
+  const auto pixels = LandmarkInitializer(rig(), camera(), LandmarkCorrespondence::from_embedding(embedding))
+                          .project(neutral.pose, neutral.weights);
+  const std::vector<float> expected = evaluate_embedding(embedding, rig(), rig().neutral, neutral.pose);
+  for (int i = 0; i < 2; ++i) {
+    const auto uv = project(camera(), neutral.pose.to_camera({expected[3 * i], expected[3 * i + 1], expected[3 * i + 2]}));
+    EXPECT_NEAR(pixels[i][0], uv[0], 1e-3) << i;
+    EXPECT_NEAR(pixels[i][1], uv[1], 1e-3) << i;
+  }
+  LandmarkEmbedding unturned = embedding;
+  unturned.by_yaw.clear();
+  const std::vector<float> own_points = evaluate_embedding(unturned, rig(), rig().neutral, neutral.pose);
+  EXPECT_GT(std::abs(expected[0] - own_points[0]) + std::abs(expected[1] - own_points[1]), 0.1)
+      << "the refit moved the first point";
+}
+
 TEST(LandmarkInit, AnchorOnATriangleTheRigLacksIsAUsageError) {
   LandmarkCorrespondence correspondence;
   correspondence.layout = "one";

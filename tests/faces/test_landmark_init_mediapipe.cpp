@@ -117,8 +117,8 @@ class MediapipeLandmarkInitOnSynthShot : public testing::Test {
   std::vector<LandmarkObservation> observations_;
 };
 
-// The targets. Measured (PoCL CPU, deterministic): rotation 0.64-0.94 deg, across 0.16-0.21 cm,
-// depth +0.09..+0.26 cm of 87.4, mean reprojection 0.91-0.95 px over ~409 landmarks.
+// The targets. Measured (PoCL CPU, deterministic): rotation 0.51-0.85 deg, across 0.11-0.16 cm,
+// depth -0.26..-0.40 cm of 87.4, mean reprojection 0.88-0.91 px over ~415 landmarks.
 TEST_F(MediapipeLandmarkInitOnSynthShot,
        KnownActorsPoseIsWithinThreeDegreesAndOneCentimetreLandmarksWithinOneAndAHalfPixels) {
   LandmarkInitializer init = initializer(true);
@@ -135,8 +135,8 @@ TEST_F(MediapipeLandmarkInitOnSynthShot,
 }
 
 // An unknown actor's size comes from the identity prior, and a face s times larger at s times the distance
-// projects the same: the depth is printed, not asserted (measured -4.4..-4.5 cm of 87.4, 5%). Measured
-// otherwise: rotation 1.32-1.65 deg, across 0.12-0.17 cm, mean reprojection 0.43-0.44 px (the identity
+// projects the same: the depth is printed, not asserted (measured -3.85..-3.99 cm of 87.4, 4.5%). Measured
+// otherwise: rotation 1.20-1.51 deg, across 0.10-0.14 cm, mean reprojection 0.38-0.39 px (the identity
 // absorbs part of the detector's scatter).
 TEST_F(MediapipeLandmarkInitOnSynthShot,
        UnknownActorsRotationIsWithinThreeDegreesAcrossWithinOneCentimetreLandmarksWithinOneAndAHalfPixels) {

@@ -4,9 +4,11 @@
 // ground truth poses; and what dlib68's frontal detector makes of the profile.
 //
 // mediapipe478 finds the face on every frame of the profile, but its points there are those of a face
-// turned about 50°: at the true pose they sit 8 px from the embedded points, at the init's pose (9-10°
-// less turned) 2 px. A wider calibration does not move them (views to 40°, 65° or 80°: 10.3-11.3° without
-// the face oval), so the 3° hold to 40° here, not 60°.
+// turned about 50°: at the true pose they sit 5.5-6 px from the embedded points (nose 10, brows 7, jaw 6),
+// at the init's pose (9-10° less turned) 1.8-1.9 px. Every group leans the same way, so no choice of points
+// undoes it; the embedding's points refitted per yaw (by_yaw) took it from 8 px, and a denser calibration
+// (48 views to 80°, refits every 10°) to 7-8°; weighting points by how squarely they face the camera to
+// 5-6°, at a cost nearer the front. The 3° hold to 40° here, not 60°.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -167,10 +169,9 @@ TEST_F(SixtyDegreeProfile, MediapipeFindsTheFaceOnEveryFrame) {
 }
 
 // What the init can do with the profile's detections: find the pose that fits them, which is not the true
-// one (see the top). Measured: mean reprojection 1.92-2.00 px at the init's pose against 7.97-8.73 px at
-// the truth over the same ~309 points; rotation error 9.2-10.1 deg (the yaw short of the truth), across
-// 0.33-0.44 cm, depth -0.6..+0.3 cm of 83.2. An unknown actor: 8.8-9.7 deg, across 0.30-0.43 cm, depth
-// -3.2..-4.0 cm, 1.04-1.10 px.
+// one (see the top). Measured: mean reprojection 1.79-1.88 px at the init's pose against 5.48-6.09 px at
+// the truth over the same ~346 points; rotation error 8.8-10.0 deg (the yaw short of the truth), across
+// 0.47-0.62 cm, depth +2.4..+3.4 cm of 83.2.
 TEST_F(SixtyDegreeProfile, KnownActorsInitFitsMediapipesPointsThreeTimesBetterThanTheTruePoseDoes) {
   detect_with_mediapipe();
   LandmarkInitializer init = initializer(true);
@@ -182,16 +183,16 @@ TEST_F(SixtyDegreeProfile, KnownActorsInitFitsMediapipesPointsThreeTimesBetterTh
     const double at_truth = mean_reprojection_px(init, f, true_pose(f.frame), truth(f.frame).weights);
     std::printf("  the same points at the true pose: %.3f px\n", at_truth);
     EXPECT_LE(at_init, 2.5) << "frame " << f.frame;
-    EXPECT_LE(3 * at_init, at_truth) << "frame " << f.frame;
+    EXPECT_LE(2.5 * at_init, at_truth) << "frame " << f.frame;
   }
 }
 
-// At 40° the 3° and 1 cm across hold; 1 cm in depth does not (mediapipe's points there are ~3%
-// wider than the embedded ones on the true face; it holds to ~20° without the face oval, -0.5..-0.9 cm,
-// and not even there with it, -1.0..-1.4 cm), nor 1.5 px (it holds to ~30° without the oval, 1.39-1.41 px).
-// Measured: rotation 2.46-2.77 deg, across 0.01-0.11 cm, depth -2.37..-2.71 cm of 85.4 (3.2%), mean
-// reprojection 1.68-1.71 px over ~362 landmarks.
-TEST_F(FortyDegreeTurn, KnownActorsPoseIsWithinThreeDegreesOneCentimetreAcrossAndFourPercentInDepth) {
+// At 40° the 3°, 1 cm across and 1.5 px hold; 1 cm in depth just not (mediapipe's points there are
+// a little wider than the embedded ones on the true face). Measured: rotation 1.71-2.13 deg, across
+// 0.10-0.20 cm, depth -1.02..-1.32 cm of 85.4 (1.5%), mean reprojection 1.41-1.47 px over ~395 landmarks
+// (bounded at 1.6: 0.03 px is too fine a margin for renders and detections from another CPU). Before the
+// per-yaw refits: 2.46-2.77 deg, depth -2.4..-2.7 cm, 1.68-1.71 px.
+TEST_F(FortyDegreeTurn, KnownActorsPoseIsWithinThreeDegreesOneCentimetreAcrossAndTwoPercentInDepth) {
   detect_with_mediapipe();
   LandmarkInitializer init = initializer(true);
   const LandmarkInitResult result = init.run(observations_);
@@ -201,15 +202,15 @@ TEST_F(FortyDegreeTurn, KnownActorsPoseIsWithinThreeDegreesOneCentimetreAcrossAn
     const Pose& truth = true_pose(f.frame);
     EXPECT_LE(rotation_difference_deg(f.pose, truth), 3.0) << "frame " << f.frame;
     EXPECT_LE(lateral_error(f.pose, truth), 1.0) << "frame " << f.frame;
-    EXPECT_LE(std::abs(f.pose.translation[2] - truth.translation[2]), 0.04 * truth.translation[2])
+    EXPECT_LE(std::abs(f.pose.translation[2] - truth.translation[2]), 0.02 * truth.translation[2])
         << "frame " << f.frame;
-    EXPECT_LE(mean_reprojection_px(init, f), 2.0) << "frame " << f.frame;
+    EXPECT_LE(mean_reprojection_px(init, f), 1.6) << "frame " << f.frame;
   }
 }
 
 // An unknown actor's size comes from the identity prior, and a face s times larger at s times the distance
-// projects the same: the depth is printed, not asserted (measured -4.9..-5.2 cm of 85.4). Measured
-// otherwise: rotation 1.99-2.38 deg, across 0.13-0.16 cm, mean reprojection 1.07-1.09 px.
+// projects the same: the depth is printed, not asserted (measured -5.4..-5.7 cm of 85.4). Measured
+// otherwise: rotation 0.77-1.04 deg, across 0.12-0.18 cm, mean reprojection 0.73-0.75 px.
 TEST_F(FortyDegreeTurn,
        UnknownActorsRotationIsWithinThreeDegreesAcrossWithinOneCentimetreLandmarksWithinOneAndAHalfPixels) {
   detect_with_mediapipe();

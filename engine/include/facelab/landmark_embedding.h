@@ -35,6 +35,16 @@ struct EmbeddedPoint {
   int index = -1;
 };
 
+// A turned head's surface points: the embedding's kSurface points refitted on the calibration views turned
+// near `yaw_deg` (view_yaw_deg). Detectors drift as the head turns (MediaPipe reads a 60° profile as a face
+// turned ~50°), which one point per landmark cannot follow.
+struct YawPoints {
+  double yaw_deg = 0;
+  // One per layout point: a surface point (triangle ≥ 0), or triangle −1 where the embedding's own point
+  // holds at this yaw (contour points, and points too rarely detected at this yaw to refit).
+  std::vector<EmbeddedPoint> points;
+};
+
 struct LandmarkEmbedding {
   std::string layout;         // "ibug68", "mediapipe478", ...
   std::string topology_hash;  // the rig's; triangle ids mean nothing on another topology
@@ -42,6 +52,9 @@ struct LandmarkEmbedding {
   std::string plugin, model_id;
   int renders = 0;            // renders the fit used
   std::vector<EmbeddedPoint> points;  // one per layout point, in layout order
+  // Increasing yaw_deg; empty: `points` hold at every yaw. Between two entries a surface point moves
+  // linearly (in rig space) from one's point to the other's; beyond the ends it stays at the nearest.
+  std::vector<YawPoints> by_yaw;
   // Per point: the fit's mean reprojection distance over the calibration renders (px at the calibration
   // size); empty when unknown.
   std::vector<float> fit_error_px;
@@ -66,6 +79,20 @@ int contour_vertex(const Rig& rig, const EmbeddedPoint& point, const std::vector
 // lowest of a chin landmark, whether or not the pose makes it march.
 int contour_outline_vertex(const Rig& rig, const EmbeddedPoint& point, const std::vector<float>& rig_positions,
                            const Pose& pose);
+
+// How far the face is turned from the camera about its vertical, in degrees: the angle, seen from above,
+// between the face's forward axis and the direction from the head to the camera; 0 facing the camera,
+// positive as performance.h's yaw (the face toward the image's left).
+double view_yaw_deg(const Pose& pose);
+
+// Where a view turned by `yaw_deg` falls among increasing `yaws_deg` (those of LandmarkEmbedding::by_yaw):
+// the entries around it and the blend t of the second, point = (1 − t)·first + t·second (first = second
+// beyond the ends). yaws_deg must not be empty.
+struct YawBlend {
+  int first = 0, second = 0;
+  double t = 0;
+};
+YawBlend yaw_blend(const std::vector<double>& yaws_deg, double yaw_deg);
 
 // Whether a contour point follows the silhouette for this pose (chin landmarks always, side landmarks when
 // their side is turned away from the camera) rather than staying at its landmark vertex or surface anchor.
@@ -108,6 +135,10 @@ struct CalibrationViews {
 struct CalibrationOptions {
   CalibrationViews views;
   double huber_px = 2.0;  // robust loss scale of the fit
+  // Spacing of the yaws at which surface points are refitted (LandmarkEmbedding::by_yaw), each on the views
+  // within one spacing of it; 0 fits one point per landmark for every yaw. The yaws run in steps of it
+  // through 0 and as far as the views reach.
+  double yaw_step_deg = 20.0;
   // Called after each render with (renders done, renders in all).
   std::function<void(int, int)> progress;
 };
@@ -116,7 +147,8 @@ struct CalibrationOptions {
 // detector's layout: a surface point minimising the robust, confidence-weighted reprojection distance to
 // the detections over the renders, searched over the triangles the detections back-project onto (through
 // the visibility buffer) and their neighbours, barycentrics refined by Gauss-Newton; jaw-outline points
-// (ibug68 0–16, the mediapipe478 face oval) become contour points where a contour fits them better.
+// (ibug68 0–16, the mediapipe478 face oval) become contour points where a contour fits them better; then
+// the surface points are refitted per yaw (options.yaw_step_deg, LandmarkEmbedding::by_yaw).
 // Renders without a detected face are skipped; fewer than 3 detected is Error(kValidation).
 LandmarkEmbedding calibrate_landmark_embedding(compute::Context& context, const Rig& rig,
                                                LandmarkDetector& detector, const CalibrationOptions& options);

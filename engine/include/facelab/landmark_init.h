@@ -30,6 +30,15 @@ struct LandmarkAnchor {
   int triangle = -1;          // the rig triangle of the surface point; -1 for a vertex or a bare contour slot
   std::string contour;        // non-empty: a contour slot, `vertices` unused
   int slot = 0;
+  // A calibrated surface point's refits for turned heads (LandmarkEmbedding::by_yaw): increasing yaws, the
+  // point blended between them by the pose's view_yaw_deg; a triangle −1 there stands for this anchor's own.
+  // Empty: the anchor holds at every yaw.
+  struct Turned {
+    double yaw_deg = 0;
+    int triangle = -1;
+    std::array<double, 3> barycentrics{1, 0, 0};
+  };
+  std::vector<Turned> by_yaw;
 
   static LandmarkAnchor vertex(int id) { return {{id, id, id}, {1, 0, 0}, -1, {}, 0}; }
 };

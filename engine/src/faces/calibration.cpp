@@ -322,6 +322,36 @@ std::vector<int> outline_points(const std::string& layout) {
   return jaw == groups.end() ? std::vector<int>{} : jaw->second;
 }
 
+// The surface points refitted at yaws `step` apart through 0, as far as the views reach, each on the views
+// within one step of it; a point with fewer than kMinimumViews detections there keeps its own. Empty when
+// fewer than two such yaws have kMinimumViews views.
+std::vector<YawPoints> fit_by_yaw(const ReprojectionFit& fit, const std::vector<CalibrationView>& views,
+                                  const std::vector<EmbeddedPoint>& points,
+                                  const std::vector<std::set<int>>& candidates, double step) {
+  if (!(step > 0)) return {};
+  std::vector<double> yaws;
+  for (const CalibrationView& view : views) yaws.push_back(view_yaw_deg(view.pose));
+  const auto [lowest, highest] = std::minmax_element(yaws.begin(), yaws.end());
+  std::vector<YawPoints> by_yaw;
+  for (int k = int(std::ceil(*lowest / step)); k <= int(std::floor(*highest / step)); ++k) {
+    YawPoints turned;
+    turned.yaw_deg = k * step;
+    ViewMask near(views.size());
+    for (std::size_t v = 0; v < views.size(); ++v) near[v] = std::abs(yaws[v] - turned.yaw_deg) <= step;
+    if (std::count(near.begin(), near.end(), 1) < kMinimumViews) continue;
+    turned.points.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (points[i].kind != EmbeddedPoint::Kind::kSurface) continue;
+      int detected = 0;
+      for (std::size_t v = 0; v < views.size(); ++v) detected += near[v] && views[v].observed[i].weight > 0;
+      if (detected >= kMinimumViews) turned.points[i] = best_surface_point(fit, int(i), candidates[i], &near).first;
+    }
+    by_yaw.push_back(std::move(turned));
+  }
+  if (by_yaw.size() < 2) by_yaw.clear();
+  return by_yaw;
+}
+
 }  // namespace
 
 LandmarkEmbedding calibrate_landmark_embedding(compute::Context& context, const Rig& rig,
@@ -385,12 +415,12 @@ LandmarkEmbedding calibrate_landmark_embedding(compute::Context& context, const 
     }
   const std::vector<int> outline = outline_points(info.layout);
 
+  std::vector<std::set<int>> candidates(point_count);
   for (int i = 0; i < point_count; ++i) {
-    std::set<int> candidates;
     for (int t : seen[i])
       for (int c = 0; c < 3; ++c)
-        for (int neighbour : triangles_of_vertex[rig.triangles[3 * t + c]]) candidates.insert(neighbour);
-    auto [best, best_cost] = best_surface_point(fit, i, candidates, nullptr);
+        for (int neighbour : triangles_of_vertex[rig.triangles[3 * t + c]]) candidates[i].insert(neighbour);
+    auto [best, best_cost] = best_surface_point(fit, i, candidates[i], nullptr);
 
     // An outline point may instead march along a jaw contour, resting either at the contour's landmark
     // vertex or at a surface point fitted to the views where the contour does not march.
@@ -398,7 +428,7 @@ LandmarkEmbedding calibrate_landmark_embedding(compute::Context& context, const 
       for (std::size_t k = 0; k < contours.size(); ++k) {
         const double cost = fit.vertex_cost(i, picks[k]);
         if (cost < best_cost) best_cost = cost, best = contours[k];
-        auto [anchor, resting_cost] = best_surface_point(fit, i, candidates, &resting[k]);
+        auto [anchor, resting_cost] = best_surface_point(fit, i, candidates[i], &resting[k]);
         const double anchored_cost = resting_cost + fit.vertex_cost(i, picks[k], &marching[k]);
         if (anchor.triangle >= 0 && anchored_cost < best_cost) {
           best_cost = anchored_cost;
@@ -413,6 +443,7 @@ LandmarkEmbedding calibrate_landmark_embedding(compute::Context& context, const 
           .file(rig.source.string());
     embedding.points[i] = best;
   }
+  embedding.by_yaw = fit_by_yaw(fit, views, embedding.points, candidates, options.yaw_step_deg);
 
   std::vector<double> distance_sum(point_count, 0.0);
   std::vector<int> detections(point_count, 0);

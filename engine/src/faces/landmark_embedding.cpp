@@ -59,6 +59,17 @@ Error invalid(const json::Object& object, const std::string& key, const std::str
   return Error(ErrorKind::kValidation, message).file(object.file()).key(object.key_path(key));
 }
 
+// `triangle` and `barycentrics` of a point entry, checked against the rig.
+void read_surface_point(const json::Object& p, const Rig& rig, EmbeddedPoint& point) {
+  point.triangle = p.get<int>("triangle");
+  if (point.triangle < 0 || point.triangle >= rig.triangle_count())
+    throw invalid(p, "triangle", "the rig has " + std::to_string(rig.triangle_count()) + " triangles");
+  const auto b = p.get<std::vector<double>>("barycentrics");
+  if (b.size() != 2 || b[0] < -kBarycentricSlack || b[1] < -kBarycentricSlack || b[0] + b[1] > 1 + kBarycentricSlack)
+    throw invalid(p, "barycentrics", "expected [b1, b2] with b1, b2 >= 0 and b1 + b2 <= 1");
+  point.barycentrics = {static_cast<float>(b[0]), static_cast<float>(b[1])};
+}
+
 // The contour's two candidate lists for the point, checked.
 std::pair<const std::vector<int>&, const std::vector<int>&> contour_candidates(const Rig& rig,
                                                                                const EmbeddedPoint& point) {
@@ -113,6 +124,23 @@ LandmarkEmbedding embedding_from_vertices(const Rig& rig, const std::string& lay
   return embedding;
 }
 
+double view_yaw_deg(const Pose& pose) {
+  // The face looks along its rig +z; facing the camera, −forward points along the head's position.
+  const Vec3 forward = rotate(pose.matrix(), {0, 0, 1});
+  const double turn = std::atan2(-forward[0], -forward[2]);
+  const double bearing = std::atan2(pose.translation[0], pose.translation[2]);
+  return (turn - bearing) * 180.0 / 3.14159265358979323846;
+}
+
+YawBlend yaw_blend(const std::vector<double>& yaws, double yaw_deg) {
+  const int last = static_cast<int>(yaws.size()) - 1;
+  if (yaw_deg <= yaws.front()) return {0, 0, 0};
+  if (yaw_deg >= yaws.back()) return {last, last, 0};
+  int j = 0;
+  while (j + 1 < last && yaws[j + 1] <= yaw_deg) ++j;
+  return {j, j + 1, (yaw_deg - yaws[j]) / (yaws[j + 1] - yaws[j])};
+}
+
 bool contour_marches(const Rig& rig, const EmbeddedPoint& point, const Pose& pose) {
   const auto [backward, forward] = contour_candidates(rig, point);
   if (is_chin(rig, point)) return true;
@@ -152,11 +180,23 @@ std::vector<float> evaluate_embedding(const LandmarkEmbedding& embedding, const 
                                        std::to_string(rig_positions.size() / 3));
   std::vector<float> out;
   out.reserve(3 * embedding.points.size());
-  for (const EmbeddedPoint& point : embedding.points) {
+  std::vector<double> yaws;
+  for (const YawPoints& turned : embedding.by_yaw) yaws.push_back(turned.yaw_deg);
+  const YawBlend blend = yaws.empty() ? YawBlend{} : yaw_blend(yaws, view_yaw_deg(pose));
+  for (std::size_t i = 0; i < embedding.points.size(); ++i) {
+    const EmbeddedPoint& point = embedding.points[i];
     const bool on_surface = point.kind == EmbeddedPoint::Kind::kSurface ||
                             (point.triangle >= 0 && !contour_marches(rig, point, pose));
-    const Vec3 x = on_surface ? surface_position(rig, point, rig_positions)
-                              : vertex(rig_positions, contour_vertex(rig, point, rig_positions, pose));
+    Vec3 x = on_surface ? surface_position(rig, point, rig_positions)
+                        : vertex(rig_positions, contour_vertex(rig, point, rig_positions, pose));
+    if (!embedding.by_yaw.empty() && point.kind == EmbeddedPoint::Kind::kSurface) {
+      const auto at = [&](int j) {
+        const EmbeddedPoint& turned = embedding.by_yaw[j].points[i];
+        return turned.triangle >= 0 ? surface_position(rig, turned, rig_positions) : x;
+      };
+      const Vec3 a = at(blend.first), b = at(blend.second);
+      for (int c = 0; c < 3; ++c) x[c] = (1 - blend.t) * a[c] + blend.t * b[c];
+    }
     for (int c = 0; c < 3; ++c) out.push_back(static_cast<float>(x[c]));
   }
   return out;
@@ -179,6 +219,19 @@ void write_landmark_embedding(const fs::path& path, const LandmarkEmbedding& emb
                      {"producer", {{"plugin", embedding.plugin}, {"model_id", embedding.model_id},
                                    {"renders", embedding.renders}}},
                      {"points", points}};
+  if (!embedding.by_yaw.empty()) {
+    json::Value by_yaw = json::Value::array();
+    for (const YawPoints& turned : embedding.by_yaw) {
+      json::Value entries = json::Value::array();
+      for (const EmbeddedPoint& point : turned.points)
+        entries.push_back(point.triangle < 0 ? json::Value::object()
+                                             : json::Value{{"triangle", point.triangle},
+                                                           {"barycentrics", {point.barycentrics[0],
+                                                                             point.barycentrics[1]}}});
+      by_yaw.push_back({{"yaw_deg", turned.yaw_deg}, {"points", entries}});
+    }
+    doc["by_yaw"] = by_yaw;
+  }
   if (!embedding.fit_error_px.empty()) doc["fit_error_px"] = embedding.fit_error_px;
   write_file_atomic(path, json::dump(doc) + "\n");
 }
@@ -188,7 +241,7 @@ LandmarkEmbedding read_landmark_embedding(const fs::path& path, const Rig& rig) 
   const json::Value doc = json::parse_file(path);
   json::expect_format(doc, file, kFormatName, 1);
   const json::Object root(doc, file);
-  root.warn_unknown({"format", "layout", "topology_hash", "producer", "points", "fit_error_px"});
+  root.warn_unknown({"format", "layout", "topology_hash", "producer", "points", "by_yaw", "fit_error_px"});
 
   LandmarkEmbedding embedding;
   embedding.layout = root.get<std::string>("layout");
@@ -221,17 +274,27 @@ LandmarkEmbedding read_landmark_embedding(const fs::path& path, const Rig& rig) 
                                    " candidate lists");
     }
     // A surface point, or a contour point's anchor.
-    if (point.kind == EmbeddedPoint::Kind::kSurface || p.has("triangle")) {
-      point.triangle = p.get<int>("triangle");
-      if (point.triangle < 0 || point.triangle >= rig.triangle_count())
-        throw invalid(p, "triangle", "the rig has " + std::to_string(rig.triangle_count()) + " triangles");
-      const auto b = p.get<std::vector<double>>("barycentrics");
-      if (b.size() != 2 || b[0] < -kBarycentricSlack || b[1] < -kBarycentricSlack ||
-          b[0] + b[1] > 1 + kBarycentricSlack)
-        throw invalid(p, "barycentrics", "expected [b1, b2] with b1, b2 >= 0 and b1 + b2 <= 1");
-      point.barycentrics = {static_cast<float>(b[0]), static_cast<float>(b[1])};
-    }
+    if (point.kind == EmbeddedPoint::Kind::kSurface || p.has("triangle")) read_surface_point(p, rig, point);
     embedding.points.push_back(point);
+  }
+  if (root.has("by_yaw")) {
+    for (const json::Object& entry : root.objects("by_yaw")) {
+      entry.warn_unknown({"yaw_deg", "points"});
+      YawPoints turned;
+      turned.yaw_deg = entry.get<double>("yaw_deg");
+      if (!embedding.by_yaw.empty() && !(turned.yaw_deg > embedding.by_yaw.back().yaw_deg))
+        throw invalid(entry, "yaw_deg", "the yaws of by_yaw must increase");
+      const std::vector<json::Object> turned_points = entry.objects("points");
+      if (turned_points.size() != embedding.points.size())
+        throw invalid(entry, "points", "expected one entry per point (" + std::to_string(points.size()) + ")");
+      for (const json::Object& p : turned_points) {
+        p.warn_unknown({"triangle", "barycentrics"});
+        EmbeddedPoint point;
+        if (p.has("triangle")) read_surface_point(p, rig, point);
+        turned.points.push_back(point);
+      }
+      embedding.by_yaw.push_back(std::move(turned));
+    }
   }
   if (root.has("fit_error_px")) {
     embedding.fit_error_px = root.get<std::vector<float>>("fit_error_px");

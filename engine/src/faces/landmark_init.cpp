@@ -36,6 +36,8 @@ struct PointBasis {
 // then forward) with, when calibrated, the surface anchor it keeps while it does not march.
 struct LandmarkBasis {
   std::optional<PointBasis> surface;
+  std::vector<double> yaws;           // a surface point's refits for turned heads (LandmarkAnchor::by_yaw)
+  std::vector<PointBasis> turned;
   EmbeddedPoint contour;              // kind kContour for a contour slot, for the rule of landmark_embedding.h
   std::vector<int> contour_vertices;
   std::vector<PointBasis> contour_bases;
@@ -43,18 +45,33 @@ struct LandmarkBasis {
   bool slides() const { return !contour_vertices.empty(); }
   // Where the point rests without a pose: its surface point, else the landmark vertex.
   const PointBasis& rest() const { return surface ? *surface : contour_bases.front(); }
+  // Where it rests on a face turned by `yaw_deg`: between the refits around that yaw.
+  PointBasis rest_at(double yaw_deg) const {
+    if (yaws.empty()) return rest();
+    const YawBlend blend = yaw_blend(yaws, yaw_deg);
+    const PointBasis &a = turned[blend.first], &b = turned[blend.second];
+    PointBasis x = blend.t < 0.5 ? a : b;
+    const auto mix = [&](double p, double q) { return (1 - blend.t) * p + blend.t * q; };
+    for (int c = 0; c < 3; ++c) x.neutral[c] = mix(a.neutral[c], b.neutral[c]);
+    for (std::size_t k = 0; k < x.identity.size(); ++k) x.identity[k] = mix(a.identity[k], b.identity[k]);
+    for (std::size_t k = 0; k < x.expressions.size(); ++k) x.expressions[k] = mix(a.expressions[k], b.expressions[k]);
+    return x;
+  }
 };
+
+// The points a solve uses and the basis each stands on.
+using Used = std::vector<std::pair<int, PointBasis>>;
 
 // Where a landmark can stand at one pose: a surface point at `rest`; a contour slot at `rest` or on the
 // outline (contour_outline_vertex), between which the embedding's rule chooses by `marches`. The outline is
 // in sight by construction (a ray test at a grazing vertex says little).
 struct Placement {
-  const PointBasis* rest = nullptr;
+  PointBasis rest;
   const PointBasis* outline = nullptr;  // contour slots only
   bool marches = false;
   bool rest_seen = false;
 
-  const PointBasis& by_rule() const { return marches ? *outline : *rest; }
+  const PointBasis& by_rule() const { return marches ? *outline : rest; }
   bool seen_by_rule() const { return marches || rest_seen; }
 };
 
@@ -128,7 +145,7 @@ class ReprojectionCost : public ceres::CostFunction {
   }
 
  private:
-  const PointBasis& basis_;
+  const PointBasis basis_;
   const Intrinsics& camera_;
   double observed_[2];
   Vec3 neutral_;
@@ -206,8 +223,15 @@ std::vector<int> ibug68_rigid_points() { return {0, 36, 39, 42, 45, 16, 28, 31, 
 LandmarkCorrespondence LandmarkCorrespondence::from_embedding(const LandmarkEmbedding& embedding) {
   LandmarkCorrespondence correspondence;
   correspondence.layout = embedding.layout;
-  for (const EmbeddedPoint& point : embedding.points) {
+  for (std::size_t i = 0; i < embedding.points.size(); ++i) {
+    const EmbeddedPoint& point = embedding.points[i];
     LandmarkAnchor anchor;
+    if (point.kind == EmbeddedPoint::Kind::kSurface)
+      for (const YawPoints& turned : embedding.by_yaw) {
+        const EmbeddedPoint& p = turned.points[i];
+        anchor.by_yaw.push_back({turned.yaw_deg, p.triangle,
+                                 {1.0 - p.barycentrics[0] - p.barycentrics[1], p.barycentrics[0], p.barycentrics[1]}});
+      }
     if (point.kind == EmbeddedPoint::Kind::kContour) {
       anchor.contour = point.contour;
       anchor.slot = point.index;
@@ -348,17 +372,18 @@ struct LandmarkInitializer::State {
     const std::vector<float> positions = deformed(weights);
     std::vector<Placement> placements;
     std::vector<int> vertices;
+    const double yaw = view_yaw_deg(pose);
     for (const LandmarkBasis& point : points) {
       Placement placement;
-      placement.rest = &point.rest();
+      placement.rest = point.rest_at(yaw);
       if (point.slides()) {
         const int vertex = contour_outline_vertex(*rig, point.contour, positions, pose);
         const auto at = std::find(point.contour_vertices.begin(), point.contour_vertices.end(), vertex);
         placement.outline = &point.contour_bases[at - point.contour_vertices.begin()];
         placement.marches = contour_marches(*rig, point.contour, pose);
       }
-      placements.push_back(placement);
-      vertices.push_back(placement.rest->visibility_vertex);
+      vertices.push_back(placement.rest.visibility_vertex);
+      placements.push_back(std::move(placement));
     }
     const std::vector<std::uint8_t> seen = vertices_visible(positions, pose, vertices);
     for (std::size_t i = 0; i < placements.size(); ++i) placements[i].rest_seen = seen[i];
@@ -374,16 +399,14 @@ struct LandmarkInitializer::State {
   // is off) at its rest or on the outline, whichever is nearer the observation. The embedding's rule flips
   // between the two as a side of the face turns edge-on to the camera (at a frontal view), where they lie
   // several px apart while the detector's point moves smoothly: near the flip the observation tells which.
-  std::vector<std::pair<int, const PointBasis*>> usable(const LandmarkObservation& frame,
-                                                        const LandmarkFrameInit& estimate,
-                                                        bool contours = true) const {
-    const std::vector<Placement> placements = placed(estimate.pose, estimate.weights);
-    std::vector<std::pair<int, const PointBasis*>> used;
+  Used usable(const LandmarkObservation& frame, const LandmarkFrameInit& estimate, bool contours = true) const {
+    std::vector<Placement> placements = placed(estimate.pose, estimate.weights);
+    Used used;
     for (std::size_t point = 0; point < points.size(); ++point) {
-      const Placement& placement = placements[point];
+      Placement& placement = placements[point];
       if (!confident(frame, static_cast<int>(point))) continue;
       if (!points[point].slides()) {
-        if (placement.rest_seen) used.emplace_back(static_cast<int>(point), placement.rest);
+        if (placement.rest_seen) used.emplace_back(static_cast<int>(point), std::move(placement.rest));
         continue;
       }
       if (!contours) continue;
@@ -393,19 +416,19 @@ struct LandmarkInitializer::State {
           const auto uv = pixel(basis, estimate.pose, estimate.weights);
           return std::hypot(uv[0] - frame.points[2 * point], uv[1] - frame.points[2 * point + 1]);
         };
-        if (distance(*placement.rest) < distance(*placement.outline)) best = placement.rest;
+        if (distance(placement.rest) < distance(*placement.outline)) best = &placement.rest;
       }
-      used.emplace_back(static_cast<int>(point), best);
+      used.emplace_back(static_cast<int>(point), *best);
     }
     return used;
   }
 
   // Adds one frame's residuals; `robust` off leaves out the loss (the derivative check compares raw terms).
   void add_frame(ceres::Problem& problem, const LandmarkObservation& frame,
-                 const std::vector<std::pair<int, const PointBasis*>>& used, double* pose, double* weights,
+                 const Used& used, double* pose, double* weights,
                  double* solved_identity, bool robust) const {
     for (const auto& [point, basis] : used) {
-      auto* cost = new ReprojectionCost(*basis, camera, frame.points[2 * point], frame.points[2 * point + 1],
+      auto* cost = new ReprojectionCost(basis, camera, frame.points[2 * point], frame.points[2 * point + 1],
                                         solved_identity ? nullptr : &identity);
       ceres::LossFunction* loss =
           robust ? new ceres::ScaledLoss(new ceres::HuberLoss(options.huber_px), frame.confidence[point],
@@ -426,11 +449,11 @@ struct LandmarkInitializer::State {
   }
 
   void finish(LandmarkFrameInit& result, const LandmarkObservation& frame,
-              const std::vector<std::pair<int, const PointBasis*>>& used) const {
+              const Used& used) const {
     double sum = 0;
     result.used.clear();
     for (const auto& [point, basis] : used) {
-      const auto uv = pixel(*basis, result.pose, result.weights);
+      const auto uv = pixel(basis, result.pose, result.weights);
       sum += std::pow(uv[0] - frame.points[2 * point], 2) + std::pow(uv[1] - frame.points[2 * point + 1], 2);
       result.used.push_back(point);
     }
@@ -549,6 +572,23 @@ LandmarkInitializer::LandmarkInitializer(const Rig& rig, const Intrinsics& camer
       for (int v : vertices) check_vertex(v, what);
       basis.surface = s.basis_at(vertices, anchor.barycentrics);
     }
+    for (const LandmarkAnchor::Turned& turned : anchor.by_yaw) {
+      if (turned.triangle >= rig.triangle_count())
+        throw Error(ErrorKind::kUsage, what + " at yaw " + std::to_string(turned.yaw_deg) + " names triangle " +
+                                           std::to_string(turned.triangle) + ", the rig has " +
+                                           std::to_string(rig.triangle_count()))
+            .file(rig.source.string());
+      if (!basis.yaws.empty() && !(turned.yaw_deg > basis.yaws.back()))
+        throw Error(ErrorKind::kUsage, what + ": the yaws of its turned-head points must increase")
+            .file(rig.source.string());
+      basis.yaws.push_back(turned.yaw_deg);
+      if (turned.triangle < 0) {
+        basis.turned.push_back(basis.rest());
+        continue;
+      }
+      const int* t = &rig.triangles[3 * turned.triangle];
+      basis.turned.push_back(s.basis_at({t[0], t[1], t[2]}, turned.barycentrics));
+    }
     s.points.push_back(std::move(basis));
   }
   s.visibility = std::make_unique<VertexVisibility>(rig.triangles, rig.vertex_count, opaque_triangles(rig));
@@ -665,8 +705,8 @@ LandmarkFrameInit LandmarkInitializer::first_guess(const LandmarkObservation& fr
     result.pose.rotation[c] = r[c];
     result.pose.translation[c] = tvec.at<double>(c);
   }
-  std::vector<std::pair<int, const PointBasis*>> used;
-  for (int point : points) used.emplace_back(point, &s.points[point].rest());
+  Used used;
+  for (int point : points) used.emplace_back(point, s.points[point].rest());
   s.finish(result, frame, used);
   return result;
 }
@@ -680,7 +720,7 @@ std::vector<LandmarkFrameInit> LandmarkInitializer::solve_keyframes(const std::v
   std::vector<double> identity = s.identity;
   for (std::size_t k = 0; k < keyframes.size(); ++k) pose_to_array(results[k].pose, poses[k].data());
 
-  std::vector<std::vector<std::pair<int, const PointBasis*>>> used(keyframes.size());
+  std::vector<Used> used(keyframes.size());
   for (int round = 0; round < std::max(1, s.options.visibility_rounds); ++round) {
     ceres::Problem problem;
     bool any = false;

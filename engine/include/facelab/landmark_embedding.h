@@ -110,7 +110,7 @@ void write_landmark_embedding(const std::filesystem::path& path, const LandmarkE
 LandmarkEmbedding read_landmark_embedding(const std::filesystem::path& path, const Rig& rig);
 
 // Where calibrate-landmarks keeps an embedding by default: cache_root()/landmarks/<key>.json with the key
-// from the rig's topology hash, the plugin's name and its model id.
+// from the rig's topology hash, the plugin's name, its model id and the calibration's revision.
 std::filesystem::path landmark_embedding_cache_path(const Rig& rig, const std::string& plugin,
                                                     const std::string& model_id);
 

@@ -16,6 +16,9 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kFormatName = "facelab.landmark_embedding";
+// Part of the cache key: raised when calibration learns something new (2: the per-yaw refits), so that a
+// cached embedding from before is calibrated again rather than reused.
+constexpr int kCalibrationRevision = 2;
 // Barycentrics are stored as floats; a round trip through decimal may step this far outside the triangle.
 constexpr double kBarycentricSlack = 1e-4;
 
@@ -306,7 +309,8 @@ LandmarkEmbedding read_landmark_embedding(const fs::path& path, const Rig& rig) 
 }
 
 fs::path landmark_embedding_cache_path(const Rig& rig, const std::string& plugin, const std::string& model_id) {
-  const std::string key = Hasher().text(rig.topology_hash).text(plugin).text(model_id).hex();
+  const std::string key =
+      Hasher().text(rig.topology_hash).text(plugin).text(model_id).text(std::to_string(kCalibrationRevision)).hex();
   return cache_root() / "landmarks" / (plugin + "-" + key + ".json");
 }
 

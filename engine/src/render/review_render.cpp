@@ -52,7 +52,8 @@ cv::Point to_cv(const float* pixel) {
 
 void draw_landmarks(cv::Mat& image, const RigEvaluation& evaluation, const std::vector<int>& landmarks,
                     const std::vector<std::uint8_t>& visible) {
-  const int radius = std::max(2, image.rows / 200);
+  // A marker a fraction of the face: at 176×144 the face is ~60 px across.
+  const int radius = std::max(1, image.rows / 200);
   const cv::Scalar colour(255, 210, 40);
   for (std::size_t i = 0; i < landmarks.size(); ++i) {
     const float* p = &evaluation.pixels[2 * landmarks[i]];

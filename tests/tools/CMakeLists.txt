@@ -23,6 +23,10 @@ facelab_cli_test(cli.rig_eval_on_carphone_agrees_with_twin 0 "\\(agree\\)" "rig;
   rig eval --shot ${_carphone} --out ${PROJECT_BINARY_DIR}/test-out/rig_eval_carphone --runs 3)
 
 facelab_cli_test(cli.plugins_lists_the_builtin_detectors 0 "mediapipe478.*" unit plugins)
+facelab_cli_test(cli.calibration_yaw_range_is_checked_first 2 "--yaw-range must lie in" unit
+  rig calibrate-landmarks nonexistent/rig.json --plugin dlib68 --yaw-range 95)
+facelab_cli_test(cli.number_options_name_a_bad_value 2 "option --fov expects a number, got 'wide'" unit
+  synth --rig nonexistent/rig.json --out x --fov wide)
 facelab_cli_test(cli.synth_explains_itself 0 "usage: facelab_batch synth" unit synth --help)
 facelab_cli_test(cli.render_needs_a_solution 2 "render needs --solution" unit render ${_carphone} --out x)
 facelab_cli_test(cli.landmarks_finds_the_astronaut 0 "faces found in 1 of 1 frames" integration

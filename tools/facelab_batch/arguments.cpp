@@ -67,6 +67,18 @@ int Arguments::int_or(const std::string& name, int fallback) const {
   throw Error(ErrorKind::kUsage, "option --" + name + " expects an integer, got '" + *v + "'");
 }
 
+double Arguments::number_or(const std::string& name, double fallback) const {
+  const auto v = value(name);
+  if (!v) return fallback;
+  try {
+    std::size_t used = 0;
+    const double x = std::stod(*v, &used);
+    if (used == v->size()) return x;
+  } catch (const std::exception&) {
+  }
+  throw Error(ErrorKind::kUsage, "option --" + name + " expects a number, got '" + *v + "'");
+}
+
 std::optional<std::array<int, 2>> Arguments::frame_range(const std::string& name) const {
   const auto text = value(name);
   if (!text) return std::nullopt;

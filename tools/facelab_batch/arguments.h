@@ -26,6 +26,7 @@ class Arguments {
   std::optional<std::string> value(const std::string& name) const;
   std::string value_or(const std::string& name, const std::string& fallback) const;
   int int_or(const std::string& name, int fallback) const;  // Error(kUsage) when not an integer
+  double number_or(const std::string& name, double fallback) const;  // Error(kUsage) when not a number
   // An inclusive frame range "A-B" (or one frame "A"); Error(kUsage) when malformed or A > B.
   std::optional<std::array<int, 2>> frame_range(const std::string& name) const;
 

@@ -48,14 +48,17 @@ constexpr const char* kHelp = R"(usage: facelab_batch rig <info|compile|eval|cal
       --identity-modes N   identity modes to evaluate (default: the rig's solver_modes)
       --runs N             evaluations to time (default 10)
 
-  rig calibrate-landmarks RIG --plugin NAME [--renders N] [--seed S] [--out FILE]
+  rig calibrate-landmarks RIG --plugin NAME [--renders N] [--yaw-range DEG] [--seed S] [--out FILE]
       Learns where the landmarks of detector plugin NAME sit on RIG (facelab.landmark_embedding/1): renders
       the rig over random poses (yaw +-40, pitch +-15 degrees), expressions and identities at 640x480, runs
       the detector on each render and fits per landmark a surface point, or a jaw contour pick for outline
-      points. Then reports, per landmark group, how far the detections on other (held-out) renders land
-      from the embedded points.
+      points, then refits the surface points every 20 degrees of yaw. Then reports, per landmark group, how
+      far the detections on other (held-out) renders land from the embedded points.
       --plugin NAME        the landmark detector (facelab_batch plugins lists them)
       --renders N          calibration renders (default 200; a quarter as many are held out)
+      --yaw-range DEG      head yaw of the renders within +-DEG (default 40, below 90): raise it (e.g. 65,
+                           with more renders) for shots with profiles, which beyond it take the points
+                           refitted at its edge
       --seed S             the renders' random seed (default 1; the held-out renders use S + 1)
       --out FILE           where to write it (default: $FACELAB_CACHE/landmarks/, keyed by the rig's
                            topology hash, the plugin and its model)
@@ -267,6 +270,12 @@ int run_eval(const Arguments& a, const GlobalOptions& global) {
 int run_calibrate_landmarks(const Arguments& a, const GlobalOptions& global) {
   const auto plugin = a.value("plugin");
   if (!plugin) throw Error(ErrorKind::kUsage, "calibrate-landmarks needs --plugin NAME");
+  CalibrationOptions calibration;
+  calibration.views.count = a.int_or("renders", 200);
+  calibration.views.yaw_range_deg = a.number_or("yaw-range", calibration.views.yaw_range_deg);
+  if (!(calibration.views.yaw_range_deg >= 0 && calibration.views.yaw_range_deg < 90))
+    throw Error(ErrorKind::kUsage, "--yaw-range must lie in [0, 90) degrees");
+  calibration.views.seed = static_cast<std::uint64_t>(a.int_or("seed", 1));
   RigLoadOptions options;
   options.identity_modes = -1;
   const Rig rig = load_rig(a.one_positional("RIG"), options);
@@ -274,9 +283,6 @@ int run_calibrate_landmarks(const Arguments& a, const GlobalOptions& global) {
   const PluginHost host;
   LandmarkDetector detector(host, *plugin);
 
-  CalibrationOptions calibration;
-  calibration.views.count = a.int_or("renders", 200);
-  calibration.views.seed = static_cast<std::uint64_t>(a.int_or("seed", 1));
   calibration.views.identity_modes = std::min(50, rig.identity_count());
   calibration.progress = [](int done, int total) {
     if (done % 10 == 0 || done == total) log::info("calibrate-landmarks: render ", done, "/", total);
@@ -340,7 +346,7 @@ int run_rig(const std::vector<std::string>& args, const GlobalOptions& global) {
     return run_eval(a, global);
   }
   if (action == "calibrate-landmarks") {
-    const Arguments a(rest, {"plugin", "renders", "seed", "out"}, {"help"});
+    const Arguments a(rest, {"plugin", "renders", "yaw-range", "seed", "out"}, {"help"});
     if (a.flag("help")) return std::cout << kHelp, kExitOk;
     return run_calibrate_landmarks(a, global);
   }

@@ -58,16 +58,6 @@ std::array<int, 2> parse_size(const std::string& text) {
   return {width, height};
 }
 
-double parse_number(const std::string& name, const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const double value = std::stod(text, &used);
-    if (used == text.size()) return value;
-  } catch (const std::exception&) {
-  }
-  throw Error(ErrorKind::kUsage, "--" + name + " " + text + ": expected a number");
-}
-
 }  // namespace
 
 int run_synth(const std::vector<std::string>& args, const GlobalOptions& global) {
@@ -89,15 +79,15 @@ int run_synth(const std::vector<std::string>& args, const GlobalOptions& global)
   options.out = *out;
   options.frames = a.int_or("frames", options.frames);
   options.seed = static_cast<std::uint64_t>(a.int_or("seed", 1));
-  if (const auto v = a.value("yaw")) options.yaw_deg = parse_number("yaw", *v);
-  if (const auto v = a.value("yaw-range")) options.yaw_range_deg = parse_number("yaw-range", *v);
+  options.yaw_deg = a.number_or("yaw", options.yaw_deg);
+  options.yaw_range_deg = a.number_or("yaw-range", options.yaw_range_deg);
   if (const auto v = a.value("size")) {
     const std::array<int, 2> size = parse_size(*v);
     options.width = size[0];
     options.height = size[1];
   }
-  if (const auto v = a.value("fov")) options.fov_y_deg = parse_number("fov", *v);
-  if (const auto v = a.value("noise")) options.noise_sigma = parse_number("noise", *v);
+  options.fov_y_deg = a.number_or("fov", options.fov_y_deg);
+  options.noise_sigma = a.number_or("noise", options.noise_sigma);
   options.identity_modes = a.int_or("identity-modes", -1);
   options.keep_clean = a.flag("keep-clean");
   options.actors = a.int_or("actors", 1);

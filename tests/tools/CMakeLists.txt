@@ -68,6 +68,16 @@ set_tests_properties(cli.landmarks_init_without_an_embedding_names_the_calibrati
   FIXTURES_REQUIRED init_shot)
 set_tests_properties(cli.render_reviews_the_init PROPERTIES FIXTURES_REQUIRED init_solution)
 
+# Two actors: each is solved on its own track (8 = 2 actors x 4 frames).
+set(_two ${PROJECT_BINARY_DIR}/test-out/cli_init_two)
+facelab_cli_test(cli.synth_writes_a_two_actor_shot 0 "gt.json" "rig;integration"
+  synth --rig ${FACELAB_TEST_RIG} --out ${_two} --actors 2 --frames 4)
+facelab_cli_test(cli.landmarks_init_solves_both_actors 0
+  "landmark init: 8 frames ok, 0 no face, 0 failed" "rig;integration"
+  landmarks ${_two}/shot.json --plugin dlib68 --out ${_two}/landmarks --init --no-overlays)
+set_tests_properties(cli.synth_writes_a_two_actor_shot PROPERTIES FIXTURES_SETUP two_actor_shot)
+set_tests_properties(cli.landmarks_init_solves_both_actors PROPERTIES FIXTURES_REQUIRED two_actor_shot)
+
 # A known actor: the same shot with the identity of its ground truth, which the init keeps.
 add_test(NAME cli.known_actor_shot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/with_known_identity.sh
   ${_init}/shot.json gt.json ${_init}/known_actor.json)

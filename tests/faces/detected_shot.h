@@ -125,6 +125,34 @@ class DetectedShot : public testing::Test {
                 f.reprojection_error_px, f.landmarks_used);
   }
 
+  // What the init must reach on every frame against the ground truth. An unknown actor's size trades against
+  // its distance (a face s times larger at s times the distance projects the same), so its position is
+  // bounded across the view only.
+  struct Bounds {
+    double rotation_deg = 3.0;
+    double across_cm = 1.0;
+    double position_cm = 1.0;  // the distance to the true position, for a known actor
+    double reprojection_px = 1.5;
+  };
+
+  // Runs the init (a known actor given its identity) on the detections and checks every frame.
+  void expect_init_within(bool known_actor, const Bounds& bounds) const {
+    LandmarkInitializer init = initializer(known_actor);
+    const LandmarkInitResult result = init.run(observations_);
+    for (const LandmarkFrameInit& f : result.frames) {
+      ASSERT_EQ(f.status, FrameStatus::kOk) << "frame " << f.frame;
+      print(known_actor ? "known actor" : "unknown actor", init, f);
+      const Pose& truth = true_pose(f.frame);
+      EXPECT_LE(rotation_difference_deg(f.pose, truth), bounds.rotation_deg) << "frame " << f.frame;
+      EXPECT_LE(lateral_error(f.pose, truth), bounds.across_cm) << "frame " << f.frame;
+      if (known_actor)
+        EXPECT_LE(std::hypot(lateral_error(f.pose, truth), f.pose.translation[2] - truth.translation[2]),
+                  bounds.position_cm)
+            << "frame " << f.frame;
+      EXPECT_LE(mean_reprojection_px(init, f), bounds.reprojection_px) << "frame " << f.frame;
+    }
+  }
+
   compute::Context context_;
   PluginHost host_{{FACELAB_TEST_PLUGIN_DIR}};
   double yaw_deg_ = 0;

@@ -28,35 +28,15 @@ class MediapipeLandmarkInitOnSynthShot : public test::DetectedShot {
 // depth -0.26..-0.40 cm of 87.4, mean reprojection 0.88-0.91 px over ~415 landmarks.
 TEST_F(MediapipeLandmarkInitOnSynthShot,
        KnownActorsPoseIsWithinThreeDegreesAndOneCentimetreLandmarksWithinOneAndAHalfPixels) {
-  LandmarkInitializer init = initializer(true);
-  const LandmarkInitResult result = init.run(observations_);
-  for (const LandmarkFrameInit& f : result.frames) {
-    ASSERT_EQ(f.status, FrameStatus::kOk) << "frame " << f.frame;
-    print("known actor", init, f);
-    const Pose& truth = true_pose(f.frame);
-    const double position = std::hypot(lateral_error(f.pose, truth), f.pose.translation[2] - truth.translation[2]);
-    EXPECT_LE(rotation_difference_deg(f.pose, truth), 3.0) << "frame " << f.frame;
-    EXPECT_LE(position, 1.0) << "frame " << f.frame;
-    EXPECT_LE(mean_reprojection_px(init, f), 1.5) << "frame " << f.frame;
-  }
+  expect_init_within(true, {});
 }
 
-// An unknown actor's size comes from the identity prior, and a face s times larger at s times the distance
-// projects the same: the depth is printed, not asserted (measured -3.85..-3.99 cm of 87.4, 4.5%). Measured
-// otherwise: rotation 1.20-1.51 deg, across 0.10-0.14 cm, mean reprojection 0.38-0.39 px (the identity
-// absorbs part of the detector's scatter).
+// The depth is printed, not asserted (measured -3.85..-3.99 cm of 87.4, 4.5%: the identity prior sets the
+// size). Measured otherwise: rotation 1.20-1.51 deg, across 0.10-0.14 cm, mean reprojection 0.38-0.39 px
+// (the identity absorbs part of the detector's scatter).
 TEST_F(MediapipeLandmarkInitOnSynthShot,
        UnknownActorsRotationIsWithinThreeDegreesAcrossWithinOneCentimetreLandmarksWithinOneAndAHalfPixels) {
-  LandmarkInitializer init = initializer(false);
-  const LandmarkInitResult result = init.run(observations_);
-  for (const LandmarkFrameInit& f : result.frames) {
-    ASSERT_EQ(f.status, FrameStatus::kOk) << "frame " << f.frame;
-    print("unknown actor", init, f);
-    const Pose& truth = true_pose(f.frame);
-    EXPECT_LE(rotation_difference_deg(f.pose, truth), 3.0) << "frame " << f.frame;
-    EXPECT_LE(lateral_error(f.pose, truth), 1.0) << "frame " << f.frame;
-    EXPECT_LE(mean_reprojection_px(init, f), 1.5) << "frame " << f.frame;
-  }
+  expect_init_within(false, {});
 }
 
 }  // namespace

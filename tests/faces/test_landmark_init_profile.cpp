@@ -76,43 +76,25 @@ TEST_F(SixtyDegreeProfile, KnownActorsInitFitsMediapipesPointsThreeTimesBetterTh
   }
 }
 
-// At 40° the 3°, 1 cm across and 1.5 px hold; 1 cm in depth just not (mediapipe's points there are
-// a little wider than the embedded ones on the true face). Measured: rotation 1.71-2.13 deg, across
+// At 40° the 3°, 1 cm across and 1.5 px hold; 1 cm in position just not (mediapipe's points there
+// are a little wider than the embedded ones on the true face). Measured: rotation 1.71-2.13 deg, across
 // 0.10-0.20 cm, depth -1.02..-1.32 cm of 85.4 (1.5%), mean reprojection 1.41-1.47 px over ~395 landmarks
 // (bounded at 1.6: 0.03 px is too fine a margin for renders and detections from another CPU). Before the
 // per-yaw refits: 2.46-2.77 deg, depth -2.4..-2.7 cm, 1.68-1.71 px.
-TEST_F(FortyDegreeTurn, KnownActorsPoseIsWithinThreeDegreesOneCentimetreAcrossAndTwoPercentInDepth) {
+TEST_F(FortyDegreeTurn, KnownActorsPoseIsWithinThreeDegreesOneCentimetreAcrossAndTwoPercentAway) {
   detect_with_mediapipe();
-  LandmarkInitializer init = initializer(true);
-  const LandmarkInitResult result = init.run(observations_);
-  for (const LandmarkFrameInit& f : result.frames) {
-    ASSERT_EQ(f.status, FrameStatus::kOk) << "frame " << f.frame;
-    print("known actor", init, f);
-    const Pose& truth = true_pose(f.frame);
-    EXPECT_LE(rotation_difference_deg(f.pose, truth), 3.0) << "frame " << f.frame;
-    EXPECT_LE(lateral_error(f.pose, truth), 1.0) << "frame " << f.frame;
-    EXPECT_LE(std::abs(f.pose.translation[2] - truth.translation[2]), 0.02 * truth.translation[2])
-        << "frame " << f.frame;
-    EXPECT_LE(mean_reprojection_px(init, f), 1.6) << "frame " << f.frame;
-  }
+  Bounds bounds;
+  bounds.position_cm = 0.02 * true_pose(1).translation[2];
+  bounds.reprojection_px = 1.6;
+  expect_init_within(true, bounds);
 }
 
-// An unknown actor's size comes from the identity prior, and a face s times larger at s times the distance
-// projects the same: the depth is printed, not asserted (measured -5.4..-5.7 cm of 85.4). Measured
-// otherwise: rotation 0.77-1.04 deg, across 0.12-0.18 cm, mean reprojection 0.73-0.75 px.
+// The depth is printed, not asserted (measured -5.4..-5.7 cm of 85.4). Measured otherwise: rotation
+// 0.77-1.04 deg, across 0.12-0.18 cm, mean reprojection 0.73-0.75 px.
 TEST_F(FortyDegreeTurn,
        UnknownActorsRotationIsWithinThreeDegreesAcrossWithinOneCentimetreLandmarksWithinOneAndAHalfPixels) {
   detect_with_mediapipe();
-  LandmarkInitializer init = initializer(false);
-  const LandmarkInitResult result = init.run(observations_);
-  for (const LandmarkFrameInit& f : result.frames) {
-    ASSERT_EQ(f.status, FrameStatus::kOk) << "frame " << f.frame;
-    print("unknown actor", init, f);
-    const Pose& truth = true_pose(f.frame);
-    EXPECT_LE(rotation_difference_deg(f.pose, truth), 3.0) << "frame " << f.frame;
-    EXPECT_LE(lateral_error(f.pose, truth), 1.0) << "frame " << f.frame;
-    EXPECT_LE(mean_reprojection_px(init, f), 1.5) << "frame " << f.frame;
-  }
+  expect_init_within(false, {});
 }
 
 }  // namespace

@@ -27,12 +27,14 @@ constexpr int kPoints = 68;
 // 2× enlargement made the mission patch a second "face", and every factor of 2 costs 4× the time.
 constexpr int kDetectionLongSide = 512;
 
-// How the detector's box relates to the bounds of the 68 points predicted from it, so that tracking mode
-// can turn the previous frame's points into the kind of box the predictor was trained on. Measured on the
-// three test photographs and carphone's first frame: the box is square, 0.95–1.09 (mean 1.05) times as
-// wide as the points, centred on them, its top 0.05–0.19 (mean 0.12) of their height above them.
-constexpr double kBoxSideOverPointsWidth = 1.05;
-constexpr double kBoxTopOverPointsHeight = 0.12;
+// How the detector's box relates to the bounds of the inner points (17-67: brows, nose, eyes, mouth), so that
+// tracking mode can turn the previous frame's points into the kind of box the predictor was trained on. The
+// jaw (0-16) is left out: a box sized on it grows with every frame the jaw points drift outward. Measured on
+// the three test photographs and eight synthetic plates: the box is square, 1.19-1.48 (mean 1.38) times the
+// mean of the inner points' width and height, centred on them in x, its centre 0.06 of their height below.
+constexpr int kFirstInnerPoint = 17;
+constexpr double kBoxSideOverInnerSize = 1.38;
+constexpr double kBoxCentreBelowInnerCentre = 0.06;
 
 struct Instance {
   const facelab_host_api* host = nullptr;
@@ -173,15 +175,15 @@ int detect(void* instance, const facelab_image* image, facelab_box* boxes, uint3
 // The box the predictor expects for a face whose previous points are `previous` (continuous coordinates).
 std::array<double, 4> box_from_points(const float* previous) {
   double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
-  for (int i = 0; i < kPoints; ++i) {
+  for (int i = kFirstInnerPoint; i < kPoints; ++i) {
     x0 = std::min<double>(x0, previous[2 * i]);
     x1 = std::max<double>(x1, previous[2 * i]);
     y0 = std::min<double>(y0, previous[2 * i + 1]);
     y1 = std::max<double>(y1, previous[2 * i + 1]);
   }
-  const double side = kBoxSideOverPointsWidth * (x1 - x0), cx = 0.5 * (x0 + x1);
-  const double top = y0 - kBoxTopOverPointsHeight * (y1 - y0);
-  return {cx - 0.5 * side, top, cx + 0.5 * side, top + side};
+  const double side = kBoxSideOverInnerSize * 0.5 * ((x1 - x0) + (y1 - y0));
+  const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1) + kBoxCentreBelowInnerCentre * (y1 - y0);
+  return {cx - 0.5 * side, cy - 0.5 * side, cx + 0.5 * side, cy + 0.5 * side};
 }
 
 int predict(void* instance, const facelab_image* image, const facelab_box* box, const float* previous,

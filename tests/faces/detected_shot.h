@@ -145,10 +145,11 @@ class DetectedShot : public testing::Test {
       const Pose& truth = true_pose(f.frame);
       EXPECT_LE(rotation_difference_deg(f.pose, truth), bounds.rotation_deg) << "frame " << f.frame;
       EXPECT_LE(lateral_error(f.pose, truth), bounds.across_cm) << "frame " << f.frame;
-      if (known_actor)
+      if (known_actor) {
         EXPECT_LE(std::hypot(lateral_error(f.pose, truth), f.pose.translation[2] - truth.translation[2]),
                   bounds.position_cm)
             << "frame " << f.frame;
+      }
       EXPECT_LE(mean_reprojection_px(init, f), bounds.reprojection_px) << "frame " << f.frame;
     }
   }

@@ -153,6 +153,26 @@ TEST(Rotation, SeriesNearZeroAgreesWithTheClosedForm) {
     }
 }
 
+TEST(Rotation, LogSo3InvertsExpSo3) {
+  for (const Vec3& r : {Vec3{0.3, -0.2, 0.1}, Vec3{2.0, 1.0, -0.5}, Vec3{1e-9, 0.0, 2e-9}, Vec3{0, 0, 0}}) {
+    const Vec3 back = log_so3(exp_so3(r));
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(back[c], r[c], 1e-9) << c;
+  }
+}
+
+// Ry(yaw)·Rx(pitch)·Rz(roll): a pure yaw is a turn about y, and the roll applies first.
+TEST(Rotation, YawPitchRollComposesAboutTheCameraAxesInThatOrder) {
+  const Vec3 yaw = yaw_pitch_roll(30, 0, 0);
+  EXPECT_NEAR(yaw[0], 0, 1e-15);
+  EXPECT_NEAR(yaw[1], kPi / 6, 1e-12);
+  EXPECT_NEAR(yaw[2], 0, 1e-15);
+  const Mat3 m = exp_so3(yaw_pitch_roll(20, 10, 5));
+  const Mat3 expected = multiply(exp_so3({0, 20 * kPi / 180, 0}),
+                                 multiply(exp_so3({10 * kPi / 180, 0, 0}), exp_so3({0, 0, 5 * kPi / 180})));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(m[i][j], expected[i][j], 1e-12) << i << "," << j;
+}
+
 TEST(Pose, ZeroRotationTurnsRigAxesIntoCameraAxes) {
   Pose pose;
   pose.translation = {0.0, 0.0, 60.0};

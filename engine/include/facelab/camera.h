@@ -32,6 +32,13 @@ struct Intrinsics {
 Mat3 rig_to_camera_axes();
 // Rodrigues: the rotation matrix of axis-angle r (radians); exact near r = 0.
 Mat3 exp_so3(const Vec3& r);
+// Its inverse for rotations by less than π: the axis-angle vector of r.
+Vec3 log_so3(const Mat3& r);
+// The axis-angle vector of Ry(yaw)·Rx(pitch)·Rz(roll) about the camera's axes (degrees): how synthetic shots
+// and calibration views turn a head (performance.h).
+Vec3 yaw_pitch_roll(double yaw_deg, double pitch_deg, double roll_deg);
+Mat3 multiply(const Mat3& a, const Mat3& b);
+Vec3 rotate(const Mat3& r, const Vec3& x);
 
 struct Pose {
   Vec3 rotation{0, 0, 0};     // r, axis-angle in radians, applied after R₀

@@ -40,7 +40,11 @@ struct LandmarkAnchor {
   };
   std::vector<Turned> by_yaw;
 
-  static LandmarkAnchor vertex(int id) { return {{id, id, id}, {1, 0, 0}, -1, {}, 0}; }
+  static LandmarkAnchor vertex(int id) {
+    LandmarkAnchor anchor;
+    anchor.vertices = {id, id, id};
+    return anchor;
+  }
 };
 
 // The rig side of a landmark layout: one anchor per point, and the points that move rigidly with the head

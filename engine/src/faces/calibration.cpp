@@ -20,7 +20,6 @@ namespace facelab {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Triangles refined by Gauss-Newton per landmark, from the candidates ranked by the cost at their centroid.
 constexpr int kRefinedTriangles = 24;
 constexpr int kGaussNewtonIterations = 8;
@@ -44,28 +43,6 @@ const std::vector<std::vector<std::string>> kExpressionPresets = {
     {"jawRight"},
 };
 
-Mat3 multiply(const Mat3& a, const Mat3& b) {
-  Mat3 c{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) c[i][j] += a[i][k] * b[k][j];
-  return c;
-}
-
-// The axis-angle vector of a rotation by less than π.
-Vec3 log_so3(const Mat3& r) {
-  const double cosine = std::clamp((r[0][0] + r[1][1] + r[2][2] - 1.0) / 2.0, -1.0, 1.0);
-  const double angle = std::acos(cosine);
-  const Vec3 axis{r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]};
-  const double scale = angle < 1e-9 ? 0.5 : angle / (2.0 * std::sin(angle));
-  return {scale * axis[0], scale * axis[1], scale * axis[2]};
-}
-
-Vec3 rotate(const Mat3& r, const Vec3& x) {
-  return {r[0][0] * x[0] + r[0][1] * x[1] + r[0][2] * x[2], r[1][0] * x[0] + r[1][1] * x[1] + r[1][2] * x[2],
-          r[2][0] * x[0] + r[2][1] * x[1] + r[2][2] * x[2]};
-}
-
 struct View {
   Pose pose;
   RigCoefficients coefficients;
@@ -83,15 +60,12 @@ std::vector<View> make_views(const Rig& rig, const CalibrationViews& options, co
                            static_cast<std::uint32_t>(i), 0x1a9d3u};
     std::mt19937_64 rng(sequence);
     auto uniform = [&](double range) { return std::uniform_real_distribution<double>(-range, range)(rng); };
-    const double yaw = uniform(options.yaw_range_deg) * kPi / 180;
-    const double pitch = uniform(options.pitch_range_deg) * kPi / 180;
-    const double roll = uniform(options.roll_range_deg) * kPi / 180;
-    const Mat3 ry{{{std::cos(yaw), 0, std::sin(yaw)}, {0, 1, 0}, {-std::sin(yaw), 0, std::cos(yaw)}}};
-    const Mat3 rx{{{1, 0, 0}, {0, std::cos(pitch), -std::sin(pitch)}, {0, std::sin(pitch), std::cos(pitch)}}};
-    const Mat3 rz{{{std::cos(roll), -std::sin(roll), 0}, {std::sin(roll), std::cos(roll), 0}, {0, 0, 1}}};
+    const double yaw = uniform(options.yaw_range_deg);
+    const double pitch = uniform(options.pitch_range_deg);
+    const double roll = uniform(options.roll_range_deg);
 
     View view;
-    view.pose.rotation = log_so3(multiply(ry, multiply(rx, rz)));
+    view.pose.rotation = yaw_pitch_roll(yaw, pitch, roll);
     const double depth_jitter = uniform(0.06 * framing[2]);
     view.pose.translation = {framing[0] + uniform(1.5), framing[1] + uniform(1.5), framing[2] + depth_jitter};
 

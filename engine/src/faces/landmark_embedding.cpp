@@ -26,11 +26,6 @@ Vec3 vertex(const std::vector<float>& positions, int v) {
   return {positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]};
 }
 
-Vec3 rotate(const Mat3& r, const Vec3& x) {
-  return {r[0][0] * x[0] + r[0][1] * x[1] + r[0][2] * x[2], r[1][0] * x[0] + r[1][1] * x[1] + r[1][2] * x[2],
-          r[2][0] * x[0] + r[2][1] * x[1] + r[2][2] * x[2]};
-}
-
 double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 const std::vector<std::vector<int>>& contour_lists(const Rig& rig, const std::string& name) {

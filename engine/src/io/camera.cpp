@@ -9,6 +9,21 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Rotation about camera axis `axis` (0 x, 1 y, 2 z) by `angle` radians.
+Mat3 axis_rotation(int axis, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+  Mat3 m{};
+  m[axis][axis] = 1;
+  m[i][i] = c;
+  m[i][j] = -s;
+  m[j][i] = s;
+  m[j][j] = c;
+  return m;
+}
+
+}  // namespace
+
 Mat3 multiply(const Mat3& a, const Mat3& b) {
   Mat3 c{};
   for (int i = 0; i < 3; ++i)
@@ -17,7 +32,25 @@ Mat3 multiply(const Mat3& a, const Mat3& b) {
   return c;
 }
 
-}  // namespace
+Vec3 rotate(const Mat3& r, const Vec3& x) {
+  return {r[0][0] * x[0] + r[0][1] * x[1] + r[0][2] * x[2], r[1][0] * x[0] + r[1][1] * x[1] + r[1][2] * x[2],
+          r[2][0] * x[0] + r[2][1] * x[1] + r[2][2] * x[2]};
+}
+
+Vec3 log_so3(const Mat3& r) {
+  const Vec3 axis{r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]};
+  const double cosine = std::clamp(0.5 * (r[0][0] + r[1][1] + r[2][2] - 1.0), -1.0, 1.0);
+  const double angle = std::acos(cosine);
+  // θ / (2 sin θ) → 1/2 as θ → 0.
+  const double scale = angle < 1e-8 ? 0.5 : angle / (2.0 * std::sin(angle));
+  return {scale * axis[0], scale * axis[1], scale * axis[2]};
+}
+
+Vec3 yaw_pitch_roll(double yaw_deg, double pitch_deg, double roll_deg) {
+  const double degree = kPi / 180;
+  return log_so3(multiply(axis_rotation(1, yaw_deg * degree),
+                          multiply(axis_rotation(0, pitch_deg * degree), axis_rotation(2, roll_deg * degree))));
+}
 
 Intrinsics Intrinsics::from_fov_y(double fov_y_deg, int width, int height, double pixel_aspect) {
   Intrinsics k;

@@ -149,40 +149,6 @@ double sum_at(const std::vector<Envelope>& envelopes, double t) {
   return sum;
 }
 
-using Matrix = std::array<std::array<double, 3>, 3>;
-
-Matrix multiply(const Matrix& a, const Matrix& b) {
-  Matrix m{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) m[i][j] += a[i][k] * b[k][j];
-  return m;
-}
-
-// Rotation about camera axis `axis` (0 x, 1 y, 2 z) by `angle` radians.
-Matrix axis_rotation(int axis, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  const int i = (axis + 1) % 3, j = (axis + 2) % 3;
-  Matrix m{};
-  m[axis][axis] = 1;
-  m[i][i] = c;
-  m[i][j] = -s;
-  m[j][i] = s;
-  m[j][j] = c;
-  return m;
-}
-
-// The axis-angle vector of a rotation of less than π (head rotations are far from it).
-Vec3 log_rotation(const Matrix& m) {
-  const Vec3 axis{m[2][1] - m[1][2], m[0][2] - m[2][0], m[1][0] - m[0][1]};
-  const double cosine = std::clamp(0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0), -1.0, 1.0);
-  const double angle = std::acos(cosine);
-  const double sine = std::sin(angle);
-  // θ / (2 sin θ) → 1/2 as θ → 0.
-  const double scale = angle < 1e-8 ? 0.5 : angle / (2.0 * sine);
-  return {scale * axis[0], scale * axis[1], scale * axis[2]};
-}
-
 bool starts_with(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
 
 }  // namespace
@@ -221,7 +187,6 @@ Performance generate_performance(const std::vector<std::string>& expressions, co
   auto head_rng = random_stream(options.seed, "head");
   const SmoothNoise yaw(head_rng), pitch(head_rng), roll(head_rng), tx(head_rng), ty(head_rng), tz(head_rng);
 
-  constexpr double kDegree = kPi / 180.0;
   Performance p;
   p.expressions = expressions;
   p.frames.resize(options.frames);
@@ -243,10 +208,7 @@ Performance generate_performance(const std::vector<std::string>& expressions, co
     frame.yaw_deg = options.yaw_deg + options.yaw_range_deg * yaw.at(t);
     frame.pitch_deg = options.pitch_range_deg * pitch.at(t);
     frame.roll_deg = options.roll_range_deg * roll.at(t);
-    const Matrix rotation = multiply(axis_rotation(1, frame.yaw_deg * kDegree),
-                                     multiply(axis_rotation(0, frame.pitch_deg * kDegree),
-                                              axis_rotation(2, frame.roll_deg * kDegree)));
-    frame.pose.rotation = log_rotation(rotation);
+    frame.pose.rotation = yaw_pitch_roll(frame.yaw_deg, frame.pitch_deg, frame.roll_deg);
     const Vec3& rest = options.rest_translation;
     frame.pose.translation = {rest[0] + options.translation_range * tx.at(t),
                               rest[1] + options.translation_range * ty.at(t),

@@ -27,6 +27,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(FaceLabDependencies)
 include(FaceLabEmbedKernels)
+include(FaceLabLossSource)
 
 add_subdirectory(kernels)
 add_subdirectory(engine)

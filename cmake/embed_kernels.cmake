@@ -1,6 +1,7 @@
 # Script mode (cmake -P): writes OUTPUT, a C++ table {name, source} of the kernels in SOURCES.
-# `#include "x"` lines are replaced by ROOT/x (recursively, each file once per kernel, like #pragma once),
-# as the OpenCL compiler would have done with -I ROOT, so the embedded text is what the C++ twins compile.
+# `#include "x"` lines are replaced by ROOT/x, else INCLUDE_ROOT/x (the public headers: the loss plugin ABI's
+# per-sample structs), recursively, each file once per kernel, like #pragma once, as the OpenCL compiler would
+# have done with -I ROOT -I INCLUDE_ROOT, so the embedded text is what the C++ twins compile.
 cmake_minimum_required(VERSION 3.25)  # script mode starts with no policies: IN_LIST needs CMP0057
 function(_inline path out_var)
   get_property(_seen GLOBAL PROPERTY FL_SEEN)
@@ -13,8 +14,11 @@ function(_inline path out_var)
   while(_text MATCHES "#[ \t]*include[ \t]*\"([^\"]+)\"")
     set(_directive "${CMAKE_MATCH_0}")
     set(_inc ${ROOT}/${CMAKE_MATCH_1})
+    if(NOT EXISTS ${_inc} AND DEFINED INCLUDE_ROOT)
+      set(_inc ${INCLUDE_ROOT}/${CMAKE_MATCH_1})
+    endif()
     if(NOT EXISTS ${_inc})
-      message(FATAL_ERROR "${path}: included file ${CMAKE_MATCH_1} not found under ${ROOT}")
+      message(FATAL_ERROR "${path}: included file ${CMAKE_MATCH_1} not found under ${ROOT} or ${INCLUDE_ROOT}")
     endif()
     _inline(${_inc} _sub)
     string(REPLACE "${_directive}" "${_sub}" _text "${_text}")

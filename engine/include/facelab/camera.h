@@ -32,6 +32,9 @@ struct Intrinsics {
 Mat3 rig_to_camera_axes();
 // Rodrigues: the rotation matrix of axis-angle r (radians); exact near r = 0.
 Mat3 exp_so3(const Vec3& r);
+// The left Jacobian of SO(3): Exp(r + δ) ≈ Exp(J_l(r)·δ)·Exp(r), so ∂(Exp(r)·y)/∂r = −[Exp(r)·y]× J_l(r): how the
+// solver differentiates through the stored axis-angle r itself (DESIGN.md §4: r is what is solved).
+Mat3 left_jacobian_so3(const Vec3& r);
 // Its inverse for rotations by less than π: the axis-angle vector of r.
 Vec3 log_so3(const Mat3& r);
 // The axis-angle vector of Ry(yaw)·Rx(pitch)·Rz(roll) about the camera's axes (degrees): how synthetic shots

@@ -69,6 +69,11 @@ class Context {
   std::map<std::string, cl::Program> programs_;
 };
 
+// The embedded source of kernel file `file` ("linearize.cl"), its includes inlined: for programs the engine
+// composes (a loss plugin's per-sample function inserted into the linearisation kernel). Error(kKernel) when
+// there is no such file.
+std::string kernel_source_text(const std::string& file);
+
 // Throws Error(kDevice) naming `what` and the OpenCL error name (CL_OUT_OF_RESOURCES, ...) when
 // `status` is not CL_SUCCESS. Pass the kernel name where one is involved.
 void check(cl_int status, const std::string& what, const std::string& kernel = "");

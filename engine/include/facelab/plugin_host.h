@@ -14,6 +14,7 @@
 #include "facelab/json.h"
 
 struct facelab_landmark_detector;
+struct facelab_loss_term;
 struct facelab_host_api;
 
 namespace facelab {
@@ -33,6 +34,16 @@ struct LandmarkDetectorInfo {
   std::string description;
   int point_count = 0;
   int dimensions = 2;   // 2: (u, v); 3: (u, v, z)
+  std::filesystem::path library;
+};
+
+struct LossTermInfo {
+  std::string name;     // what the solve policy's `terms` names
+  std::string version;
+  std::string description;
+  bool device = false;  // a per-sample device term (else host residuals)
+  std::uint32_t blocks = 0;  // facelab_block_kind bits
+  std::vector<std::string> config_keys;  // "key: meaning (default)"
   std::filesystem::path library;
 };
 
@@ -57,8 +68,13 @@ class PluginHost {
   // Error(kPlugin) naming the detectors that are there (and the search path) when `name` is not.
   const LandmarkDetectorInfo& landmark_detector(const std::string& name) const;
 
+  const std::vector<LossTermInfo>& loss_terms() const { return loss_terms_; }
+  // Error(kPlugin) naming the loss terms that are there (and the search path) when `name` is not.
+  const LossTermInfo& loss_term(const std::string& name) const;
+
  private:
   friend class LandmarkDetector;
+  friend class LossTerm;
   struct Registered {
     const facelab_landmark_detector* descriptor;
     const facelab_host_api* api;  // the table of the library that registered it
@@ -68,6 +84,12 @@ class PluginHost {
   std::vector<LandmarkDetectorInfo> detectors_;
   std::vector<RefusedPlugin> refused_;
   std::map<std::string, Registered> registered_;
+  struct RegisteredLoss {
+    const facelab_loss_term* descriptor;
+    const facelab_host_api* api;
+  };
+  std::vector<LossTermInfo> loss_terms_;
+  std::map<std::string, RegisteredLoss> registered_losses_;
 };
 
 // An 8-bit display-sRGB RGB image, top row first, interleaved, owned by the caller.

@@ -50,6 +50,11 @@ class RigEvaluator {
   const cl::Buffer& camera_positions() const { return camera_positions_; }
   const cl::Buffer& pixels() const { return pixels_; }
   int evaluated_count() const { return evaluated_count_; }
+  // The shapes on the device, for the solver's Jacobians: identity modes first, then the expressions, each
+  // shape_stride() floats (x y z per vertex, padded), the layout kernels/rig.cl documents.
+  const cl::Buffer& deltas() const { return deltas_; }
+  int shape_stride() const { return shape_stride_; }
+  int identity_modes() const { return identity_modes_; }
   double last_kernel_ms() const { return last_kernel_ms_; }  // from the event's profiling info
   const RigKernelShape& shape() const { return shape_; }     // with the defaults filled in
 

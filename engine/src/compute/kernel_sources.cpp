@@ -1,5 +1,6 @@
 #include "kernel_sources.h"
 
+#include "facelab/compute.h"
 #include "facelab/error.h"
 
 namespace facelab::compute {
@@ -13,5 +14,7 @@ const char* kernel_source(const std::string& name) {
   throw Error(ErrorKind::kKernel, "no embedded kernel file of that name (embedded: " + known + ")")
       .kernel(name);
 }
+
+std::string kernel_source_text(const std::string& file) { return kernel_source(file); }
 
 }  // namespace facelab::compute

@@ -13,6 +13,7 @@
 #include "facelab/log.h"
 #include "facelab/plugin/abi.h"
 #include "facelab/plugin/landmarks.h"
+#include "facelab/plugin/loss.h"
 #include "host_callbacks.h"
 
 namespace fs = std::filesystem;
@@ -20,6 +21,7 @@ namespace fs = std::filesystem;
 // What facelab_plugin_register fills: the registrations of one library, kept only if it succeeds.
 struct facelab_registry {
   std::vector<const facelab_landmark_detector*> detectors;
+  std::vector<const facelab_loss_term*> loss_terms;
   std::string problem;  // why a registration was turned down
 };
 
@@ -66,6 +68,47 @@ std::string check_descriptor(const facelab_landmark_detector* d) {
   return {};
 }
 
+// The first loss-term descriptor (ABI 1.2) is the whole struct.
+constexpr std::size_t kMinLossTermSize = sizeof(facelab_loss_term);
+
+std::string check_loss_term(const facelab_loss_term* t) {
+  if (!t) return "a null loss term";
+  if (t->struct_size < kMinLossTermSize)
+    return "a loss term of " + std::to_string(t->struct_size) + " bytes (ABI 1.2 has " +
+           std::to_string(kMinLossTermSize) + ")";
+  if (!t->name || !*t->name) return "a loss term without a name";
+  const std::string name = t->name;
+  if (!t->version) return "loss term '" + name + "' without a version";
+  if (!t->create || !t->destroy) return "loss term '" + name + "' without create or destroy";
+  if (t->blocks == 0 || (t->blocks & ~0x1fu)) return "loss term '" + name + "' with unknown parameter blocks";
+  if (t->kind == FACELAB_LOSS_DEVICE) {
+    if (!t->device_source || !t->sample)
+      return "device loss term '" + name + "' without device_source or sample";
+  } else if (t->kind == FACELAB_LOSS_HOST) {
+    if (!t->residual_count || !t->evaluate)
+      return "host loss term '" + name + "' without residual_count or evaluate";
+  } else {
+    return "loss term '" + name + "' of unknown kind " + std::to_string(t->kind);
+  }
+  return {};
+}
+
+int register_loss_term(facelab_registry* registry, const facelab_loss_term* term) {
+  if (!registry) return FACELAB_BAD_ARGUMENT;
+  std::string problem = check_loss_term(term);
+  if (problem.empty()) {
+    for (const auto* other : registry->loss_terms)
+      if (std::strcmp(other->name, term->name) == 0) problem = "loss term '" + std::string(term->name) + "' twice";
+  }
+  if (!problem.empty()) {
+    registry->problem = "it registered " + problem;
+    host::set_error(nullptr, registry->problem.c_str());
+    return FACELAB_BAD_ARGUMENT;
+  }
+  registry->loss_terms.push_back(term);
+  return FACELAB_OK;
+}
+
 int register_landmark_detector(facelab_registry* registry, const facelab_landmark_detector* detector) {
   if (!registry) return FACELAB_BAD_ARGUMENT;
   std::string problem = check_descriptor(detector);
@@ -90,6 +133,7 @@ struct Library {
   host::Context context;
   facelab_host_api api{};
   std::vector<const facelab_landmark_detector*> detectors;
+  std::vector<const facelab_loss_term*> loss_terms;
   std::string refusal;  // empty when usable
 };
 
@@ -130,6 +174,7 @@ void load(Library& lib) {
   lib.api.set_error = host::set_error;
   lib.api.find_data_file = host::find_data_file;
   lib.api.register_landmark_detector = register_landmark_detector;
+  lib.api.register_loss_term = register_loss_term;
 
   facelab_registry registry;
   host::clear_error();
@@ -145,6 +190,7 @@ void load(Library& lib) {
     return;
   }
   lib.detectors = std::move(registry.detectors);
+  lib.loss_terms = std::move(registry.loss_terms);
 }
 
 const Library& library(const fs::path& path) {
@@ -220,8 +266,31 @@ PluginHost::PluginHost(std::vector<fs::path> search_path) : search_path_(std::mo
         detectors_.push_back({d->name, d->version, d->layout, d->description ? d->description : "",
                               static_cast<int>(d->point_count), static_cast<int>(d->dimensions), canonical});
       }
+      for (const auto* t : lib.loss_terms) {
+        if (registered_losses_.count(t->name)) {
+          refused_.push_back({canonical, canonical.string() + ": loss term '" + t->name +
+                                             "' is already provided by " + loss_term(t->name).library.string()});
+          continue;
+        }
+        registered_losses_[t->name] = {t, &lib.api};
+        LossTermInfo info{t->name, t->version, t->description ? t->description : "",
+                          t->kind == FACELAB_LOSS_DEVICE, t->blocks, {}, canonical};
+        for (const char* const* key = t->config_keys; key && *key; ++key) info.config_keys.emplace_back(*key);
+        loss_terms_.push_back(std::move(info));
+      }
     }
   }
+}
+
+const LossTermInfo& PluginHost::loss_term(const std::string& name) const {
+  for (const auto& t : loss_terms_)
+    if (t.name == name) return t;
+  std::string available, folders;
+  for (const auto& t : loss_terms_) available += (available.empty() ? "" : ", ") + t.name;
+  for (const auto& f : search_path_) folders += (folders.empty() ? "" : ":") + f.string();
+  throw Error(ErrorKind::kPlugin, "no loss term plugin '" + name + "' (found: " +
+                                      (available.empty() ? "none" : available) + "; search path " + folders +
+                                      "; see 'facelab_batch plugins')");
 }
 
 const LandmarkDetectorInfo& PluginHost::landmark_detector(const std::string& name) const {

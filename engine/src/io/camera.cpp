@@ -112,6 +112,26 @@ Mat3 exp_so3(const Vec3& r) {
   return m;
 }
 
+Mat3 left_jacobian_so3(const Vec3& r) {
+  // J_l = I + b·[r]× + c·[r]×² with b = (1 − cos θ)/θ² and c = (θ − sin θ)/θ³, series near 0 as in exp_so3.
+  const double theta2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  double b, c;
+  if (theta2 < 1e-8) {
+    b = 0.5 - theta2 / 24.0 + theta2 * theta2 / 720.0;
+    c = 1.0 / 6.0 - theta2 / 120.0 + theta2 * theta2 / 5040.0;
+  } else {
+    const double theta = std::sqrt(theta2);
+    b = (1.0 - std::cos(theta)) / theta2;
+    c = (theta - std::sin(theta)) / (theta2 * theta);
+  }
+  const Mat3 hat{{{0, -r[2], r[1]}, {r[2], 0, -r[0]}, {-r[1], r[0], 0}}};
+  const Mat3 hat2 = multiply(hat, hat);
+  Mat3 m{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m[i][j] = (i == j ? 1.0 : 0.0) + b * hat[i][j] + c * hat2[i][j];
+  return m;
+}
+
 Mat3 Pose::matrix() const { return multiply(exp_so3(rotation), rig_to_camera_axes()); }
 
 Vec3 Pose::to_camera(const Vec3& x_rig) const {

@@ -14,7 +14,7 @@ extern "C" {
 #endif
 
 #define FACELAB_PLUGIN_ABI_MAJOR 1u
-#define FACELAB_PLUGIN_ABI_MINOR 1u
+#define FACELAB_PLUGIN_ABI_MINOR 2u
 #define FACELAB_PLUGIN_ABI_VERSION ((FACELAB_PLUGIN_ABI_MAJOR << 16) | FACELAB_PLUGIN_ABI_MINOR)
 
 #if defined(_WIN32)
@@ -42,6 +42,7 @@ typedef enum facelab_log_level {
 typedef struct facelab_registry facelab_registry;
 
 struct facelab_landmark_detector; /* plugin/landmarks.h */
+struct facelab_loss_term;         /* plugin/loss.h */
 
 /* Host services, a versioned table. `host` is passed back to every callback. */
 typedef struct facelab_host_api {
@@ -63,6 +64,10 @@ typedef struct facelab_host_api {
    * of the process (a static object): libraries stay loaded. */
   int (*register_landmark_detector)(facelab_registry* registry,
                                     const struct facelab_landmark_detector* detector);
+
+  /* ABI 1.2 (check struct_size before calling): registers a loss term (plugin/loss.h), with the same rules as
+   * a detector's descriptor. */
+  int (*register_loss_term)(facelab_registry* registry, const struct facelab_loss_term* term);
 } facelab_host_api;
 
 typedef uint32_t (*facelab_plugin_abi_version_fn)(void);

@@ -1,0 +1,72 @@
+// One actor's rig on the device for the solve: evaluation at the current parameters with camera-space normals,
+// the visibility buffer that surface samples are drawn from (DESIGN.md §5 "Samples"), the albedo, and the
+// inputs of the linearisation kernel (linearize.h); host copies of the same for the twin.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "facelab/compute.h"
+#include "facelab/linearize.h"
+#include "facelab/normals.h"
+#include "facelab/rig.h"
+#include "facelab/rig_eval.h"
+#include "facelab/visibility_buffer.h"
+
+namespace facelab {
+
+class DeviceRig {
+ public:
+  // Samples are drawn on the triangles of `sample_region` ("face") that opaque_triangles(rig) keeps; every opaque
+  // triangle is rasterised, so the eyes and teeth hide the samples they cover.
+  DeviceRig(compute::Context& context, const Rig& rig, int identity_modes, const std::string& sample_region = "face");
+  ~DeviceRig();
+
+  void set_albedo(const std::vector<float>& albedo);  // 3 per vertex, linear RGB
+  const std::vector<float>& albedo() const { return albedo_; }
+
+  // Evaluates the rig and its camera-space normals at (coefficients, pose) for `camera`.
+  void evaluate(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera);
+
+  // Rasterises the last evaluation and takes up to `max_samples` of the sample region's covered pixels on a
+  // regular grid (every k-th pixel in x and y). `excluded`, when given, is a plate-sized mask (width × height,
+  // 1 = excluded: another actor in front, a matte) whose pixels give no sample.
+  SurfaceSamples draw_samples(const Intrinsics& camera, int max_samples,
+                              const std::vector<std::uint8_t>* excluded = nullptr);
+  // The region of the plate the last evaluation's sample region covers, grown by `margin` pixels.
+  PixelRegion sample_window(const Intrinsics& camera, int margin) const;
+
+  DeviceFrameInputs inputs(const Pose& pose, const Intrinsics& camera, const ShLight& light) const;
+
+  // Host copies of the last evaluation, for the twin: camera positions, camera-space normals.
+  struct HostCopies {
+    std::vector<float> camera_positions, normals, pixels;
+  };
+  HostCopies read() const;
+  const std::vector<float>& host_deltas() const;  // the device's delta layout, made on first use
+
+  const Rig& rig() const { return rig_; }
+  int identity_modes() const { return evaluator_.identity_modes(); }
+  const cl::Buffer& triangle_buffer() const { return triangles_; }
+  const VisibilityBuffer& last_visibility() const { return visibility_; }
+  double last_render_ms() const { return render_ms_; }
+
+ private:
+  compute::Context& context_;
+  const Rig& rig_;
+  RigEvaluator evaluator_;
+  NormalsKernel normals_;
+  Rasteriser rasteriser_;
+  std::vector<std::int32_t> opaque_;
+  std::vector<std::uint8_t> sampleable_;  // per triangle id
+  std::vector<int> sample_vertices_;      // vertices of the sample region's triangles, for windows
+  cl::Buffer triangles_, opaque_ids_, albedo_buffer_;
+  std::vector<float> albedo_;
+  VisibilityBuffer visibility_;
+  mutable std::vector<float> host_deltas_;
+  mutable std::vector<float> pixels_;
+  double render_ms_ = 0;
+};
+
+}  // namespace facelab

@@ -1,0 +1,163 @@
+// Linearisation of a device loss term on one frame (DESIGN.md §6): per surface sample the residuals and Jacobian
+// rows over the frame's active columns, reduced on the device into JᵀWJ and JᵀWr (kernels/linearize.cl), the
+// cost at frozen samples, the albedo gradient gathered per vertex, and the C++ twin of all three.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "facelab/camera.h"
+#include "facelab/compute.h"
+#include "facelab/loss_term.h"
+#include "facelab/plates.h"
+#include "facelab/shading.h"
+
+namespace facelab {
+
+// Which blocks one frame's rows span, in the kernel's column order: pose (6: r, t), weights (one per
+// expression), light (27), identity (the evaluator's modes). Inactive blocks have no columns.
+struct FrameColumns {
+  bool pose = true, weights = false, light = false, identity = false;
+  int expression_count = 0, identity_modes = 0;
+  int count() const;
+  int weights_offset() const;   // −1 when inactive
+  int light_offset() const;
+  int identity_offset() const;
+};
+
+// The weights block's parameters: w_j itself, except mouthClose, whose parameter is s ∈ [0, 1] with
+// mouthClose = s · jawOpen (ICT: alone it pushes the lower lip through the upper).
+struct WeightCoupling {
+  int mouth_close = -1, jaw_open = -1;  // expression indices; −1: the rig has no such pair
+  static WeightCoupling of(const std::vector<std::string>& expressions);
+  std::vector<double> weights(const std::vector<double>& parameters) const;
+  std::vector<double> parameters(const std::vector<double>& weights) const;
+};
+
+// Per column: kind, index, and for weights/identity columns ∂X/∂θ as at most two rig shapes with coefficients
+// (shapes numbered as on the device: identity modes first, then expressions).
+struct ColumnTable {
+  std::vector<std::int32_t> columns;   // 4 per column: kind, index, shape a, shape b (kernels/shared/linearize.h)
+  std::vector<float> coefficients;     // 2 per column
+  static ColumnTable build(const FrameColumns& layout, const WeightCoupling& coupling,
+                           const std::vector<double>& weight_parameters);
+  int count() const { return static_cast<int>(columns.size() / 4); }
+};
+
+// Surface samples frozen for one linearisation: a triangle id and the visibility buffer's (b1, b2) each.
+struct SurfaceSamples {
+  std::vector<std::int32_t> triangles;
+  std::vector<float> barycentrics;
+  int count() const { return static_cast<int>(triangles.size()); }
+};
+
+// The plate's pixels that samples may read: a window of the (pyramid level's) plate in linear RGB.
+struct PlateWindow {
+  int x0 = 0, y0 = 0;
+  Image pixels;
+};
+
+// JᵀWJ (full symmetric, columns × columns, row-major), JᵀWr and the cost λΣρ(r) of one term on one frame.
+struct NormalEquations {
+  int columns = 0;
+  std::vector<double> hessian, gradient;
+  double cost = 0;
+  long residuals = 0;
+  explicit NormalEquations(int column_count = 0);
+  void add(const NormalEquations& other);  // same columns
+};
+
+// The frame constants of kernels/shared/linearize.h: [R | t], J_l(r), fx fy cx cy k1 k2, rounded to float once.
+std::array<float, 27> frame_constants(const Pose& pose, const Intrinsics& camera);
+
+// One frame's inputs on the device: the rig's evaluation at the current parameters (camera-space positions
+// and normals) and what the samples read.
+struct DeviceFrameInputs {
+  const cl::Buffer* camera_positions = nullptr;  // 3 floats per vertex
+  const cl::Buffer* normals = nullptr;           // camera space
+  const cl::Buffer* albedo = nullptr;            // 3 floats per vertex
+  const cl::Buffer* triangles = nullptr;         // the rig's triangles
+  const cl::Buffer* deltas = nullptr;            // RigEvaluator::deltas()
+  int shape_stride = 0;
+  Pose pose;
+  Intrinsics camera;                             // of the pyramid level
+  ShLight light{};
+};
+
+// Host copies of the same, for the twin.
+struct TwinFrameInputs {
+  const std::vector<float>* camera_positions = nullptr;
+  const std::vector<float>* normals = nullptr;
+  const std::vector<float>* albedo = nullptr;
+  const std::vector<std::int32_t>* triangles = nullptr;
+  const std::vector<float>* deltas = nullptr;    // same layout as on the device
+  int shape_stride = 0;
+  Pose pose;
+  Intrinsics camera;
+  ShLight light{};
+};
+
+// Per vertex: the albedo gradient of the term, Σ λw r ∂r/∂a (3), and its Gauss-Newton diagonal (3).
+using AlbedoGradient = std::vector<float>;  // 6 per vertex
+
+// A device loss term's kernels on one device, built per column count (kernels/linearize.cl). Samples and the
+// plate window are uploaded once per linearisation round and stay frozen while the parameters move.
+class DeviceTermKernel {
+ public:
+  // Error(kKernel) naming the term's library when its source does not compile.
+  DeviceTermKernel(compute::Context& context, const LossTerm& term);
+
+  // `triangles` and `vertex_count`: the rig's, for the albedo gather lists (vertex → samples).
+  void set_samples(const SurfaceSamples& samples, const std::vector<std::int32_t>& triangles, int vertex_count);
+  void set_plate(const PlateWindow& plate);
+
+  NormalEquations linearize(const DeviceFrameInputs& frame, const ColumnTable& columns);
+  NormalEquations cost(const DeviceFrameInputs& frame);  // cost and residual count only
+  // From the last linearize(): per vertex of the rig (vertex_count), gathered over the samples.
+  AlbedoGradient albedo_gradient(int vertex_count);
+
+  int samples_per_group() const { return samples_per_group_; }
+  int group_size() const { return group_size_; }
+  double last_kernel_ms() const { return last_kernel_ms_; }
+
+ private:
+  cl::Kernel& linearize_kernel(int columns);
+  template <typename T>
+  void upload(cl::Buffer& buffer, std::size_t& capacity, const std::vector<T>& values, const char* what);
+
+  compute::Context& context_;
+  const LossTerm& term_;
+  std::string source_;
+  std::vector<float> params_;
+  int group_size_ = 64;
+  int samples_per_group_ = 256;
+  std::map<int, cl::Kernel> linearize_kernels_;
+  std::map<int, std::vector<std::int32_t>> entry_tables_;
+  cl::Kernel cost_kernel_, gather_kernel_;
+  cl::Buffer sample_triangles_, sample_barycentrics_, sample_albedo_, plate_, params_buffer_, frame_buffer_,
+      light_buffer_, column_table_, column_coefficients_, entry_table_, partial_hessian_, partial_gradient_,
+      partial_cost_, gather_offsets_, gather_entries_, vertex_albedo_;
+  std::size_t sample_triangles_bytes_ = 0, sample_barycentrics_bytes_ = 0, sample_albedo_bytes_ = 0,
+              plate_bytes_ = 0, column_table_bytes_ = 0, column_coefficients_bytes_ = 0, entry_table_bytes_ = 0,
+              partial_hessian_bytes_ = 0, partial_gradient_bytes_ = 0, partial_cost_bytes_ = 0,
+              gather_offsets_bytes_ = 0, gather_entries_bytes_ = 0, vertex_albedo_bytes_ = 0;
+  SurfaceSamples samples_;
+  std::array<int, 4> window_{};
+  int vertex_count_ = 0;
+  double last_kernel_ms_ = 0;
+};
+
+// The twin: the same residuals, rows and sums per sample in plain C++ (double accumulation), through the
+// plugin's host-compiled per-sample function.
+NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& samples, const PlateWindow& plate,
+                               const TwinFrameInputs& frame, const ColumnTable& columns,
+                               AlbedoGradient* albedo_gradient = nullptr, int vertex_count = 0);
+
+// The residuals alone (unweighted, 3 per sample slot, NaN where a sample is not usable), for gradient checks.
+std::vector<float> residuals_twin(const LossTerm& term, const SurfaceSamples& samples, const PlateWindow& plate,
+                                  const TwinFrameInputs& frame);
+
+}  // namespace facelab

@@ -1,0 +1,52 @@
+/* The per-sample function of a device loss term (DESIGN.md §7, kind FACELAB_LOSS_DEVICE), written once in the
+ * common subset of C99 and OpenCL C 1.2: the engine compiles it into its linearisation kernel (the plugin's
+ * source text) and calls the same function compiled into the plugin for its C++ twin and the gradient check.
+ *
+ *   int <plugin>_sample(const facelab_sample* s, FACELAB_SAMPLE_PARAMS const float* params,
+ *                       float* residuals, facelab_sample_derivatives* d);
+ *
+ * returns how many residuals (at most FACELAB_SAMPLE_MAX_RESIDUALS) it wrote, and for each residual m its
+ * derivatives with respect to the per-sample quantities; the engine chains them to the parameters:
+ *   ∂r/∂θ = (d_uv · ∂π/∂X + d_x) · ∂X/∂θ + d_n · ∂n/∂θ + d_albedo · ∂a/∂θ + d_light · ∂L/∂θ.
+ * Fill every derivative of every residual written (the engine does not clear them). No float3 here: the
+ * layout is the same on every device and in C. Symbols carry the plugin's name as prefix. */
+#ifndef FACELAB_PLUGIN_LOSS_SAMPLE_H
+#define FACELAB_PLUGIN_LOSS_SAMPLE_H
+
+#ifdef __OPENCL_VERSION__
+#define FACELAB_SAMPLE_FN inline
+#define FACELAB_SAMPLE_PARAMS __constant
+#else
+#define FACELAB_SAMPLE_FN static inline
+#define FACELAB_SAMPLE_PARAMS
+#endif
+
+#define FACELAB_SAMPLE_MAX_RESIDUALS 3
+#define FACELAB_SAMPLE_LIGHT 27 /* 9 SH coefficients × RGB, light[3k + c] (DESIGN.md §5) */
+#define FACELAB_SAMPLE_MAX_PARAMS 16
+
+/* One surface sample at the current parameters. Linear RGB throughout. */
+typedef struct facelab_sample {
+  float x[3];            /* camera-space position (rig units) */
+  float n[3];            /* unit normal, camera space */
+  float albedo[3];       /* interpolated per-vertex albedo */
+  float uv[2];           /* continuous pixel position of x on the plate (DESIGN.md §4) */
+  float plate[3];        /* the plate's colour at uv (the cubic B-spline interpolant) */
+  float plate_du[3];     /* its exact derivative along u */
+  float plate_dv[3];     /* and along v */
+  float light[FACELAB_SAMPLE_LIGHT];
+  /* The engine's SH basis at n (DESIGN.md §5, k = l² + l + m) and its gradient, sh_dn[9j + k] = ∂Y_k/∂n_j,
+   * so that a term shades exactly as the renderer does without a copy of the basis. */
+  float sh[9];
+  float sh_dn[27];
+} facelab_sample;
+
+typedef struct facelab_sample_derivatives {
+  float d_uv[FACELAB_SAMPLE_MAX_RESIDUALS][2];
+  float d_x[FACELAB_SAMPLE_MAX_RESIDUALS][3];
+  float d_n[FACELAB_SAMPLE_MAX_RESIDUALS][3];
+  float d_albedo[FACELAB_SAMPLE_MAX_RESIDUALS][3];
+  float d_light[FACELAB_SAMPLE_MAX_RESIDUALS][FACELAB_SAMPLE_LIGHT];
+} facelab_sample_derivatives;
+
+#endif

@@ -1,0 +1,145 @@
+#include "facelab/device_rig.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "facelab/error.h"
+#include "facelab/vertex_visibility.h"
+
+namespace facelab {
+namespace {
+
+template <typename T>
+cl::Buffer upload(compute::Context& context, const std::vector<T>& values, const char* what) {
+  cl_int status = CL_SUCCESS;
+  const std::size_t bytes = std::max<std::size_t>(1, values.size()) * sizeof(T);
+  cl::Buffer buffer(context.context(), CL_MEM_READ_ONLY, bytes, nullptr, &status);
+  compute::check(status, std::string("allocating ") + what);
+  if (!values.empty())
+    compute::check(context.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, values.size() * sizeof(T), values.data()),
+                   std::string("writing ") + what);
+  return buffer;
+}
+
+}  // namespace
+
+DeviceRig::DeviceRig(compute::Context& context, const Rig& rig, int identity_modes, const std::string& sample_region)
+    : context_(context),
+      rig_(rig),
+      evaluator_(context, rig, identity_modes),
+      normals_(context, rig.triangles, rig.vertex_count,
+               build_vertex_triangles(rig.triangles, rig.vertex_count, opaque_triangles(rig))),
+      rasteriser_(context),
+      opaque_(opaque_triangles(rig)),
+      sampleable_(rig.triangle_count(), 0) {
+  const RigRegion& region = rig.region(sample_region);
+  if (region.last_face < region.first_face)
+    throw Error(ErrorKind::kValidation, "sample region '" + sample_region + "' has no faces").file(rig.source.string());
+  std::vector<std::uint8_t> opaque(rig.triangle_count(), 0);
+  for (std::int32_t t : opaque_) opaque[t] = 1;
+  std::vector<std::uint8_t> used(rig.vertex_count, 0);
+  for (int t = rig.first_triangle[region.first_face]; t < rig.first_triangle[region.last_face + 1]; ++t) {
+    if (!opaque[t]) continue;
+    sampleable_[t] = 1;
+    for (int k = 0; k < 3; ++k) used[rig.triangles[3 * t + k]] = 1;
+  }
+  for (int v = 0; v < rig.vertex_count; ++v)
+    if (used[v]) sample_vertices_.push_back(v);
+  triangles_ = upload(context, rig.triangles, "the rig's triangles");
+  opaque_ids_ = upload(context, opaque_, "the opaque triangle ids");
+  set_albedo(std::vector<float>(3 * std::size_t(rig.vertex_count), 0.5f));
+}
+
+DeviceRig::~DeviceRig() = default;
+
+void DeviceRig::set_albedo(const std::vector<float>& albedo) {
+  if (albedo.size() != 3 * std::size_t(rig_.vertex_count))
+    throw Error(ErrorKind::kUsage, "the albedo holds " + std::to_string(albedo.size()) + " values; the rig's " +
+                                       std::to_string(rig_.vertex_count) + " vertices need 3 each")
+        .file(rig_.source.string());
+  albedo_ = albedo;
+  albedo_buffer_ = upload(context_, albedo_, "the albedo");
+}
+
+void DeviceRig::evaluate(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera) {
+  const auto start = std::chrono::steady_clock::now();
+  evaluator_.evaluate(coefficients, pose, camera);
+  normals_.compute(evaluator_.camera_positions());
+  pixels_.clear();
+  render_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+PixelRegion DeviceRig::sample_window(const Intrinsics& camera, int margin) const {
+  if (pixels_.empty()) {
+    pixels_.resize(2 * std::size_t(rig_.vertex_count));
+    compute::check(context_.queue().enqueueReadBuffer(evaluator_.pixels(), CL_TRUE, 0, sizeof(float) * pixels_.size(),
+                                                      pixels_.data()),
+                   "reading the projected vertices");
+  }
+  return bounding_region(pixels_, sample_vertices_, camera.width, camera.height, margin);
+}
+
+SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples,
+                                       const std::vector<std::uint8_t>* excluded) {
+  SurfaceSamples samples;
+  const PixelRegion region = sample_window(camera, 1);
+  if (region.pixel_count() <= 0) return samples;
+  rasteriser_.rasterise(evaluator_.camera_positions(), triangles_, opaque_ids_, static_cast<int>(opaque_.size()),
+                        camera, region);
+  visibility_ = rasteriser_.read();
+  if (excluded && excluded->size() != std::size_t(camera.width) * camera.height)
+    throw Error(ErrorKind::kUsage, "the exclusion mask is not " + std::to_string(camera.width) + "×" +
+                                       std::to_string(camera.height));
+  long covered = 0;
+  for (std::int32_t t : visibility_.triangle) covered += t >= 0 && sampleable_[t];
+  const int stride = covered <= max_samples ? 1 : static_cast<int>(std::ceil(std::sqrt(double(covered) / max_samples)));
+  for (int y = region.y0; y < region.y1; y += 1) {
+    if ((y - region.y0) % stride) continue;
+    for (int x = region.x0; x < region.x1; x += stride) {
+      const long i = long(y - region.y0) * region.width() + (x - region.x0);
+      const std::int32_t t = visibility_.triangle[i];
+      if (t < 0 || !sampleable_[t]) continue;
+      if (excluded && (*excluded)[std::size_t(y) * camera.width + x]) continue;
+      samples.triangles.push_back(t);
+      samples.barycentrics.push_back(visibility_.barycentrics[2 * i]);
+      samples.barycentrics.push_back(visibility_.barycentrics[2 * i + 1]);
+    }
+  }
+  return samples;
+}
+
+DeviceFrameInputs DeviceRig::inputs(const Pose& pose, const Intrinsics& camera, const ShLight& light) const {
+  DeviceFrameInputs in;
+  in.camera_positions = &evaluator_.camera_positions();
+  in.normals = &normals_.normals();
+  in.albedo = &albedo_buffer_;
+  in.triangles = &triangles_;
+  in.deltas = &evaluator_.deltas();
+  in.shape_stride = evaluator_.shape_stride();
+  in.pose = pose;
+  in.camera = camera;
+  in.light = light;
+  return in;
+}
+
+DeviceRig::HostCopies DeviceRig::read() const {
+  HostCopies out;
+  const RigEvaluation evaluation = evaluator_.read();
+  out.camera_positions = evaluation.camera_positions;
+  out.pixels = evaluation.pixels;
+  out.normals = normals_.read();
+  return out;
+}
+
+const std::vector<float>& DeviceRig::host_deltas() const {
+  if (host_deltas_.empty()) {
+    const std::size_t bytes = evaluator_.deltas().getInfo<CL_MEM_SIZE>();
+    host_deltas_.resize(bytes / sizeof(float));
+    compute::check(context_.queue().enqueueReadBuffer(evaluator_.deltas(), CL_TRUE, 0, bytes, host_deltas_.data()),
+                   "reading the rig's deltas");
+  }
+  return host_deltas_;
+}
+
+}  // namespace facelab

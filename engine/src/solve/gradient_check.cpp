@@ -1,0 +1,184 @@
+#include "facelab/gradient_check.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "facelab/normals.h"
+#include "facelab/rig_eval.h"
+#include "facelab/vertex_visibility.h"
+
+namespace facelab {
+namespace {
+
+// The device's delta layout on the host (identity modes first, then expressions, padded to 64 vertices).
+std::vector<float> stacked_deltas(const Rig& rig, int identity_modes, int& stride) {
+  stride = 3 * ((rig.vertex_count + 63) / 64 * 64);
+  const std::size_t values = 3 * std::size_t(rig.vertex_count);
+  const int shapes = identity_modes + rig.expression_count();
+  std::vector<float> deltas(std::size_t(std::max(shapes, 1)) * stride, 0.0f);
+  for (int s = 0; s < shapes; ++s) {
+    const float* source = s < identity_modes ? rig.identity_deltas.data() + s * values
+                                             : rig.expression_deltas.data() + (s - identity_modes) * values;
+    std::copy(source, source + values, deltas.begin() + std::size_t(s) * stride);
+  }
+  return deltas;
+}
+
+struct TwinState {
+  std::vector<float> positions, normals;
+};
+
+class TwinCost {
+ public:
+  TwinCost(const LossTerm& term, const Rig& rig, int identity_modes, const SurfaceSamples& samples,
+           const PlateWindow& plate, const std::vector<float>& albedo, const FrameParameters& base,
+           const Intrinsics& camera)
+      : term_(term), rig_(rig), modes_(identity_modes), samples_(samples), plate_(plate), albedo_(albedo),
+        camera_(camera), coupling_(WeightCoupling::of(rig.expression_names)) {
+    deltas_ = stacked_deltas(rig, identity_modes, stride_);
+    base_matrix_ = base.pose.matrix();
+    const auto positions = evaluate_rig_twin(rig, modes_, coefficients(base), base.pose, camera).camera_positions;
+    base_normals_ = compute_normals_twin(positions, rig.triangles,
+                                         build_vertex_triangles(rig.triangles, rig.vertex_count, opaque_triangles(rig)));
+  }
+
+  RigCoefficients coefficients(const FrameParameters& p) const {
+    RigCoefficients c;
+    const std::vector<double> w = coupling_.weights(p.weights);
+    c.expressions.assign(w.begin(), w.end());
+    c.identity.assign(p.identity.begin(), p.identity.end());
+    return c;
+  }
+
+  TwinFrameInputs inputs(const FrameParameters& p, TwinState& state) const {
+    state.positions = evaluate_rig_twin(rig_, modes_, coefficients(p), p.pose, camera_).camera_positions;
+    // n(θ) = M(θ)·M(θ₀)ᵀ·n(θ₀): turned with the pose, held fixed in the weights and identity.
+    const Mat3 m = p.pose.matrix();
+    Mat3 turn{};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) turn[i][j] += m[i][k] * base_matrix_[j][k];
+    state.normals.resize(base_normals_.size());
+    for (std::size_t v = 0; v < base_normals_.size() / 3; ++v)
+      for (int i = 0; i < 3; ++i)
+        state.normals[3 * v + i] = static_cast<float>(turn[i][0] * base_normals_[3 * v] +
+                                                      turn[i][1] * base_normals_[3 * v + 1] +
+                                                      turn[i][2] * base_normals_[3 * v + 2]);
+    TwinFrameInputs in;
+    in.camera_positions = &state.positions;
+    in.normals = &state.normals;
+    in.albedo = &albedo_;
+    in.triangles = &rig_.triangles;
+    in.deltas = &deltas_;
+    in.shape_stride = stride_;
+    in.pose = p.pose;
+    in.camera = camera_;
+    in.light = p.light;
+    return in;
+  }
+
+  // λΣρ(r) in double over the usable residuals.
+  double cost(const FrameParameters& p) const {
+    TwinState state;
+    const std::vector<float> r = residuals_twin(term_, samples_, plate_, inputs(p, state));
+    const RobustLoss& robust = term_.robust();
+    double sum = 0;
+    for (float v : r) {
+      if (!std::isfinite(v)) continue;
+      const double a = std::fabs(v), s = robust.scale;
+      if (robust.kind == RobustLoss::Kind::kHuber && a > s)
+        sum += s * (a - 0.5 * s);
+      else if (robust.kind == RobustLoss::Kind::kCauchy)
+        sum += 0.5 * s * s * std::log1p(double(v) * v / (s * s));
+      else
+        sum += 0.5 * double(v) * v;
+    }
+    return term_.weight() * sum;
+  }
+
+  NormalEquations linearize(const FrameParameters& p, const FrameColumns& layout) const {
+    TwinState state;
+    return linearize_twin(term_, samples_, plate_, inputs(p, state), ColumnTable::build(layout, coupling_, p.weights));
+  }
+
+ private:
+  const LossTerm& term_;
+  const Rig& rig_;
+  int modes_;
+  const SurfaceSamples& samples_;
+  const PlateWindow& plate_;
+  const std::vector<float>& albedo_;
+  Intrinsics camera_;
+  WeightCoupling coupling_;
+  std::vector<float> deltas_;
+  int stride_ = 0;
+  Mat3 base_matrix_{};
+  std::vector<float> base_normals_;
+};
+
+}  // namespace
+
+std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term, const Rig& rig, int identity_modes,
+                                                           const SurfaceSamples& samples, const PlateWindow& plate,
+                                                           const std::vector<float>& albedo,
+                                                           const FrameParameters& at, const FrameColumns& layout,
+                                                           const Intrinsics& camera) {
+  const TwinCost twin(term, rig, identity_modes, samples, plate, albedo, at, camera);
+  const NormalEquations eq = twin.linearize(at, layout);
+  struct Block {
+    const char* name;
+    int offset, size;
+    double step;  // along a unit direction: big enough for float's rounding, small for the curvature
+  };
+  std::vector<Block> blocks;
+  if (layout.pose) {
+    blocks.push_back({"pose rotation", 0, 3, 2e-4});
+    blocks.push_back({"pose translation", 3, 3, 2e-2});
+  }
+  if (layout.weights) blocks.push_back({"weights", layout.weights_offset(), layout.expression_count, 5e-3});
+  if (layout.light) blocks.push_back({"light", layout.light_offset(), 27, 2e-2});
+  if (layout.identity) blocks.push_back({"identity", layout.identity_offset(), layout.identity_modes, 5e-2});
+
+  std::vector<BlockGradientCheck> out;
+  for (const Block& b : blocks) {
+    std::vector<double> direction(b.size);
+    double norm = 0;
+    for (int i = 0; i < b.size; ++i) {
+      direction[i] = std::sin(12.9898 * (i + 1) + 78.233 * b.offset);
+      norm += direction[i] * direction[i];
+    }
+    for (double& d : direction) d /= std::sqrt(norm);
+    auto moved = [&](double h) {
+      FrameParameters p = at;
+      for (int i = 0; i < b.size; ++i) {
+        const int column = b.offset + i;
+        const double delta = h * direction[i];
+        if (layout.pose && column < 3) p.pose.rotation[column] += delta;
+        else if (layout.pose && column < 6) p.pose.translation[column - 3] += delta;
+        else if (column >= layout.weights_offset() && layout.weights && column < layout.weights_offset() + layout.expression_count)
+          p.weights[column - layout.weights_offset()] += delta;
+        else if (layout.light && column >= layout.light_offset() && column < layout.light_offset() + 27)
+          p.light[(column - layout.light_offset()) / 3][(column - layout.light_offset()) % 3] += static_cast<float>(delta);
+        else if (layout.identity)
+          p.identity[column - layout.identity_offset()] += delta;
+      }
+      return p;
+    };
+    BlockGradientCheck check;
+    check.term = term.name();
+    check.block = b.name;
+    double gradient_norm = 0;
+    for (int i = 0; i < b.size; ++i) {
+      check.analytic += eq.gradient[b.offset + i] * direction[i];
+      gradient_norm += eq.gradient[b.offset + i] * eq.gradient[b.offset + i];
+    }
+    check.gradient_norm = std::sqrt(gradient_norm);
+    check.numeric = (twin.cost(moved(b.step)) - twin.cost(moved(-b.step))) / (2 * b.step);
+    const double scale = std::max(check.gradient_norm, std::fabs(check.numeric));
+    check.relative_error = scale > 0 ? std::fabs(check.analytic - check.numeric) / scale : 0.0;
+    out.push_back(check);
+  }
+  return out;
+}
+
+}  // namespace facelab

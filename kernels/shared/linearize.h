@@ -1,0 +1,199 @@
+/* The arithmetic of the photometric linearisation (DESIGN.md §5, §6), written once for kernels/linearize.cl
+   and its twin (engine/src/solve/linearize.cpp): the plate's cubic B-spline interpolant and its exact gradient,
+   a surface sample's quantities (facelab_sample of plugin/loss_sample.h), the chain from a loss term's
+   per-sample derivatives to the parameters, and the robust losses of the IRLS weights.
+
+   Parameters of one frame, in column order: pose (axis-angle r, then t), then "geometric" columns (expression
+   weights and identity modes: each a combination of at most two rig shapes, which is how mouthClose = s·jawOpen
+   enters), then the 27 light coefficients. X_cam = Exp(r)·R₀·X_rig + t, so with the left Jacobian J_l of SO(3)
+   ∂X_cam/∂r = −[X_cam − t]× J_l and, for the normal, ∂n/∂r = −[n]× J_l; ∂n/∂(weights, identity) is dropped
+   (the normal is held fixed there: DESIGN.md §5 allows it, and the gradient check holds n fixed too). */
+#ifndef FACELAB_SHARED_LINEARIZE_H
+#define FACELAB_SHARED_LINEARIZE_H
+
+#include "facelab/plugin/loss_sample.h"
+#include "shared/portable.h"
+#include "shared/projection.h"
+#include "shared/shading.h"
+
+#ifdef __OPENCL_VERSION__
+#define FL_FLOOR floor
+#define FL_FABS fabs
+#define FL_LOG log
+#define FL_ISFINITE isfinite
+#else
+#include <math.h>
+#define FL_FLOOR floorf
+#define FL_FABS fabsf
+#define FL_LOG logf
+#define FL_ISFINITE isfinite
+#endif
+
+/* Column kinds of the frame's column table (4 ints per column: kind, index, shape a, shape b; 2 floats:
+   coefficients of the two shapes). */
+#define FL_COLUMN_ROTATION 0  /* index: axis 0..2 */
+#define FL_COLUMN_TRANSLATION 1
+#define FL_COLUMN_GEOMETRIC 2 /* Σ coefficient · shape delta (shape −1: none) */
+#define FL_COLUMN_LIGHT 3     /* index: 3k + c */
+
+/* Robust losses: ρ(r) and the IRLS weight ρ'(r)/r, with ρ(r) = r²/2 near 0 for every kind. */
+#define FL_ROBUST_NONE 0
+#define FL_ROBUST_HUBER 1
+#define FL_ROBUST_CAUCHY 2
+
+/* The frame's constants: pose rows [R | t] (12), J_l (9, row-major), camera fx, fy, cx, cy, k1, k2 (6). */
+#define FL_FRAME_POSE 0
+#define FL_FRAME_JL 12
+#define FL_FRAME_CAMERA 21
+#define FL_FRAME_FLOATS 27
+
+FL_FN float fl_robust_cost(int kind, float scale, float r) {
+  const float a = FL_FABS(r);
+  if (kind == FL_ROBUST_HUBER && a > scale) return scale * (a - 0.5f * scale);
+  if (kind == FL_ROBUST_CAUCHY) return 0.5f * (scale * scale) * FL_LOG(1.0f + (r * r) / (scale * scale));
+  return 0.5f * (r * r);
+}
+
+FL_FN float fl_robust_weight(int kind, float scale, float r) {
+  const float a = FL_FABS(r);
+  if (kind == FL_ROBUST_HUBER && a > scale) return scale / a;
+  if (kind == FL_ROBUST_CAUCHY) return 1.0f / (1.0f + (r * r) / (scale * scale));
+  return 1.0f;
+}
+
+/* Uniform cubic B-spline weights of the 4 texels i−1..i+2 at fraction f ∈ [0, 1), and their derivatives. */
+FL_FN void fl_bspline(float f, float* w, float* dw) {
+  const float g = 1.0f - f;
+  w[0] = (g * g * g) / 6.0f;
+  w[1] = (((3.0f * f - 6.0f) * f) * f + 4.0f) / 6.0f;
+  w[2] = ((((-3.0f * f + 3.0f) * f + 3.0f) * f) + 1.0f) / 6.0f;
+  w[3] = (f * f * f) / 6.0f;
+  dw[0] = -0.5f * (g * g);
+  dw[1] = (1.5f * f - 2.0f) * f;
+  dw[2] = (-1.5f * f + 1.0f) * f + 0.5f;
+  dw[3] = 0.5f * (f * f);
+}
+
+/* The plate's C² interpolant at continuous pixel (u, v) (DESIGN.md §4: texel i's centre is i + ½, so the
+   spline's knot index is ⌊u − ½⌋), with texels clamped to the stored window. plate: RGB floats of the window
+   window[0..3] = x0, y0, width, height in plate pixels. rgb, du, dv: 3 floats each. */
+FL_FN void fl_sample_plate(FL_GLOBAL const float* plate, const int* window, float u, float v, float* rgb, float* du,
+                           float* dv) {
+  const float tu = u - 0.5f - (float)window[0];
+  const float tv = v - 0.5f - (float)window[1];
+  const float iu = FL_FLOOR(tu), iv = FL_FLOOR(tv);
+  float wu[4], dwu[4], wv[4], dwv[4];
+  fl_bspline(tu - iu, wu, dwu);
+  fl_bspline(tv - iv, wv, dwv);
+  for (int c = 0; c < 3; ++c) {
+    rgb[c] = 0.0f;
+    du[c] = 0.0f;
+    dv[c] = 0.0f;
+  }
+  const int width = window[2], height = window[3];
+  for (int b = 0; b < 4; ++b) {
+    int y = (int)iv - 1 + b;
+    y = y < 0 ? 0 : (y >= height ? height - 1 : y);
+    float row[3] = {0.0f, 0.0f, 0.0f}, row_du[3] = {0.0f, 0.0f, 0.0f};
+    for (int a = 0; a < 4; ++a) {
+      int x = (int)iu - 1 + a;
+      x = x < 0 ? 0 : (x >= width ? width - 1 : x);
+      FL_GLOBAL const float* p = plate + 3 * ((long)y * width + x);
+      for (int c = 0; c < 3; ++c) {
+        row[c] = row[c] + wu[a] * p[c];
+        row_du[c] = row_du[c] + dwu[a] * p[c];
+      }
+    }
+    for (int c = 0; c < 3; ++c) {
+      rgb[c] = rgb[c] + wv[b] * row[c];
+      du[c] = du[c] + wv[b] * row_du[c];
+      dv[c] = dv[c] + dwv[b] * row[c];
+    }
+  }
+}
+
+/* ∂(u, v)/∂X_cam (2 × 3, row-major) of shared/projection.h's fl_project. */
+FL_FN void fl_project_jacobian(const float* camera, const float* x, float* j) {
+  const float iz = 1.0f / x[2];
+  const float xn = x[0] * iz, yn = x[1] * iz;
+  const float r2 = xn * xn + yn * yn;
+  const float radial = 1.0f + camera[4] * r2 + camera[5] * (r2 * r2);
+  const float dradial = camera[4] + 2.0f * camera[5] * r2; /* ∂radial/∂r² */
+  const float du_dxn = camera[0] * (radial + 2.0f * xn * xn * dradial);
+  const float du_dyn = camera[0] * (2.0f * xn * yn * dradial);
+  const float dv_dxn = camera[1] * (2.0f * xn * yn * dradial);
+  const float dv_dyn = camera[1] * (radial + 2.0f * yn * yn * dradial);
+  /* ∂xn/∂X = (1/z, 0, −xn/z), ∂yn/∂X = (0, 1/z, −yn/z). */
+  j[0] = du_dxn * iz;
+  j[1] = du_dyn * iz;
+  j[2] = -(du_dxn * xn + du_dyn * yn) * iz;
+  j[3] = dv_dxn * iz;
+  j[4] = dv_dyn * iz;
+  j[5] = -(dv_dxn * xn + dv_dyn * yn) * iz;
+}
+
+FL_FN void fl_cross(const float* a, const float* b, float* c) {
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* The sample's quantities from the current evaluation: camera-space positions and normals and the albedo
+   (3 floats per vertex), the triangle's vertex ids and the sample's (b1, b2). Returns 0 when the point is at or
+   behind the camera. */
+FL_FN int fl_sample_setup(FL_GLOBAL const float* camera_positions, FL_GLOBAL const float* normals,
+                          FL_GLOBAL const float* albedo, const int* vertices, float b1, float b2,
+                          const float* frame, FL_GLOBAL const float* plate, const int* window,
+                          const float* light, facelab_sample* s) {
+  float w[3];
+  fl_barycentric_weights(b1, b2, w);
+  fl_interpolate3(camera_positions, vertices, w, s->x);
+  fl_interpolate3(normals, vertices, w, s->n);
+  fl_normalise3(s->n);
+  fl_interpolate3(albedo, vertices, w, s->albedo);
+  for (int k = 0; k < FACELAB_SAMPLE_LIGHT; ++k) s->light[k] = light[k];
+  fl_sh_basis(s->n, s->sh);
+  fl_sh_basis_gradient(s->n, s->sh_dn);
+  if (!(s->x[2] > 1e-3f)) return 0;
+  fl_project(frame + FL_FRAME_CAMERA, s->x, s->uv);
+  fl_sample_plate(plate, window, s->uv[0], s->uv[1], s->plate, s->plate_du, s->plate_dv);
+  return 1;
+}
+
+/* Residual m's derivative along the sample's camera-space position, g = d_uv·∂π/∂X + d_x, and along the
+   pose rotation, J_lᵀ((X − t) × g + n × d_n): the parts of its Jacobian row shared by every column. */
+FL_FN void fl_row_header(const facelab_sample* s, const facelab_sample_derivatives* d, int m, const float* frame,
+                         float* g, float* rotation) {
+  float jp[6];
+  fl_project_jacobian(frame + FL_FRAME_CAMERA, s->x, jp);
+  for (int c = 0; c < 3; ++c) g[c] = (d->d_uv[m][0] * jp[c] + d->d_uv[m][1] * jp[3 + c]) + d->d_x[m][c];
+  const float p[3] = {s->x[0] - frame[FL_FRAME_POSE + 3], s->x[1] - frame[FL_FRAME_POSE + 7],
+                      s->x[2] - frame[FL_FRAME_POSE + 11]};
+  float pg[3], nd[3];
+  fl_cross(p, g, pg);
+  fl_cross(s->n, d->d_n[m], nd);
+  const float q[3] = {pg[0] + nd[0], pg[1] + nd[1], pg[2] + nd[2]};
+  const float* jl = frame + FL_FRAME_JL;
+  for (int c = 0; c < 3; ++c) rotation[c] = (jl[c] * q[0] + jl[3 + c] * q[1]) + jl[6 + c] * q[2];
+}
+
+/* ∂X_cam/∂θ of a geometric column: R · Σ_i w_i (coef_a Δ_a[v_i] + coef_b Δ_b[v_i]), deltas shape-major with
+   `stride` floats per shape. */
+FL_FN void fl_geometric_direction(FL_GLOBAL const float* deltas, int stride, const int* vertices, const float* w,
+                                  int shape_a, float coef_a, int shape_b, float coef_b, const float* frame,
+                                  float* out) {
+  float d[3] = {0.0f, 0.0f, 0.0f};
+  for (int i = 0; i < 3; ++i) {
+    const long v = 3 * (long)vertices[i];
+    for (int c = 0; c < 3; ++c) {
+      float value = 0.0f;
+      if (shape_a >= 0) value = value + coef_a * deltas[(long)shape_a * stride + v + c];
+      if (shape_b >= 0) value = value + coef_b * deltas[(long)shape_b * stride + v + c];
+      d[c] = d[c] + w[i] * value;
+    }
+  }
+  const float* pose = frame + FL_FRAME_POSE;
+  for (int r = 0; r < 3; ++r) out[r] = (pose[4 * r] * d[0] + pose[4 * r + 1] * d[1]) + pose[4 * r + 2] * d[2];
+}
+
+#endif

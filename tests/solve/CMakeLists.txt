@@ -1,0 +1,23 @@
+# Tests of the solve module: loss-term plugins, the device linearisation and its twin, the optimiser, the policy.
+
+# Test loss plugins, one folder each so that a test chooses exactly the libraries its host sees.
+set(_test_losses ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+function(facelab_test_loss variant)
+  add_library(test_loss_${variant} MODULE plugins/test_loss.c)
+  target_link_libraries(test_loss_${variant} PRIVATE facelab_plugin_abi)
+  target_compile_definitions(test_loss_${variant} PRIVATE ${ARGN})
+  set_target_properties(test_loss_${variant} PROPERTIES
+    PREFIX "" OUTPUT_NAME "facelab_test_loss_${variant}" C_VISIBILITY_PRESET hidden
+    LIBRARY_OUTPUT_DIRECTORY ${_test_losses}/${variant})
+  set(_test_loss_targets ${_test_loss_targets} test_loss_${variant} PARENT_SCOPE)
+endfunction()
+facelab_test_loss(wrong)
+facelab_test_loss(broken_source TEST_BROKEN_SOURCE)
+facelab_test_loss(abi2 TEST_ABI_MAJOR=2)
+facelab_test_loss(no_register TEST_NO_REGISTER)
+
+facelab_add_test(test_solve_linearize_ict SOURCES test_linearize_ict.cpp
+  LIBS facelab_solve facelab_render LABELS rig)
+target_compile_definitions(test_solve_linearize_ict PRIVATE
+  FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins" FACELAB_TEST_LOSSES="${_test_losses}")
+add_dependencies(test_solve_linearize_ict ${_test_loss_targets} photometric)

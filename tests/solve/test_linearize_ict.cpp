@@ -1,0 +1,137 @@
+// The device linearisation of a loss term on an ICT frame (kernels/linearize.cl): JᵀWJ and JᵀWr equal the
+// twin's, are bit-identical across runs, and the gradient agrees with finite differences of the cost per block,
+// while a term with a deliberately wrong derivative is flagged.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "facelab/gradient_check.h"
+#include "facelab/loss_term.h"
+#include "frame_fixture.h"
+
+namespace facelab {
+namespace {
+
+FrameColumns all_columns(const Rig& rig) {
+  FrameColumns c;
+  c.pose = c.weights = c.light = c.identity = true;
+  c.expression_count = rig.expression_count();
+  c.identity_modes = 50;
+  return c;
+}
+
+class LinearizeIct : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    state_ = frame_.perturbed(1.0);
+    frame_.evaluate(state_);
+    samples_ = frame_.device->draw_samples(frame_.camera, 4000);
+    window_ = frame_.window();
+    ASSERT_GT(samples_.count(), 1500);
+  }
+
+  NormalEquations device(const LossTerm& term, const FrameColumns& layout) {
+    DeviceTermKernel kernel(frame_.context, term);
+    kernel.set_samples(samples_, frame_.rig->triangles, frame_.rig->vertex_count);
+    kernel.set_plate(window_);
+    const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
+    return kernel.linearize(frame_.device->inputs(state_.pose, frame_.camera, state_.light), table);
+  }
+
+  NormalEquations twin(const LossTerm& term, const FrameColumns& layout) {
+    const DeviceRig::HostCopies host = frame_.device->read();
+    TwinFrameInputs in;
+    in.camera_positions = &host.camera_positions;
+    in.normals = &host.normals;
+    in.albedo = &frame_.albedo;
+    in.triangles = &frame_.rig->triangles;
+    in.deltas = &frame_.device->host_deltas();
+    in.shape_stride = 3 * ((frame_.rig->vertex_count + 63) / 64 * 64);
+    in.pose = state_.pose;
+    in.camera = frame_.camera;
+    in.light = state_.light;
+    return linearize_twin(term, samples_, window_, in, ColumnTable::build(layout, frame_.coupling, state_.weights));
+  }
+
+  FrameParameters parameters() const { return {state_.pose, state_.weights, state_.identity, state_.light}; }
+
+  test::RenderedFrame frame_;
+  test::FrameState state_;
+  SurfaceSamples samples_;
+  PlateWindow window_;
+  PluginHost host_{{FACELAB_TEST_PLUGIN_DIR, FACELAB_TEST_LOSSES "/wrong"}};
+};
+
+TEST_F(LinearizeIct, DeviceNormalEquationsEqualTheTwinsOnAnIctFrame) {
+  const LossTerm term(host_, "photometric");
+  const FrameColumns layout = all_columns(*frame_.rig);
+  const NormalEquations d = device(term, layout), t = twin(term, layout);
+  ASSERT_EQ(d.columns, 6 + 53 + 27 + 50);
+  EXPECT_EQ(d.residuals, t.residuals);
+  EXPECT_NEAR(d.cost, t.cost, 1e-4 * t.cost);
+  double worst_h = 0, worst_g = 0;
+  const int n = d.columns;
+  for (int i = 0; i < n; ++i) {
+    const double gi = std::sqrt(t.hessian[i * n + i] * t.cost);  // the scale of column i's gradient
+    worst_g = std::max(worst_g, std::fabs(d.gradient[i] - t.gradient[i]) / gi);
+    for (int j = 0; j < n; ++j) {
+      const double scale = std::sqrt(t.hessian[i * n + i] * t.hessian[j * n + j]);
+      worst_h = std::max(worst_h, std::fabs(d.hessian[i * n + j] - t.hessian[i * n + j]) / scale);
+    }
+  }
+  std::printf("device vs twin, %d samples: JᵀWJ %.2e, JᵀWr %.2e (relative to the diagonal)\n", samples_.count(),
+              worst_h, worst_g);
+  EXPECT_LT(worst_h, 1e-4);
+  EXPECT_LT(worst_g, 1e-4);
+}
+
+TEST_F(LinearizeIct, DeviceNormalEquationsAreBitIdenticalAcrossRuns) {
+  const LossTerm term(host_, "photometric");
+  const FrameColumns layout = all_columns(*frame_.rig);
+  const NormalEquations a = device(term, layout), b = device(term, layout);
+  EXPECT_EQ(a.hessian, b.hessian);
+  EXPECT_EQ(a.gradient, b.gradient);
+  EXPECT_EQ(a.cost, b.cost);
+}
+
+TEST_F(LinearizeIct, CostKernelEqualsTheLinearisationsCost) {
+  const LossTerm term(host_, "photometric", json::Value::parse(R"({"robust": {"kind": "huber", "scale": 0.05}})"));
+  DeviceTermKernel kernel(frame_.context, term);
+  kernel.set_samples(samples_, frame_.rig->triangles, frame_.rig->vertex_count);
+  kernel.set_plate(window_);
+  FrameColumns layout;
+  layout.expression_count = frame_.rig->expression_count();
+  const auto in = frame_.device->inputs(state_.pose, frame_.camera, state_.light);
+  const NormalEquations full = kernel.linearize(in, ColumnTable::build(layout, frame_.coupling, state_.weights));
+  const NormalEquations cost = kernel.cost(in);
+  EXPECT_EQ(cost.residuals, full.residuals);
+  EXPECT_NEAR(cost.cost, full.cost, 1e-5 * full.cost);
+}
+
+TEST_F(LinearizeIct, GradientAgreesWithFiniteDifferencesInEveryBlock) {
+  const LossTerm term(host_, "photometric", json::Value::parse(R"({"robust": {"kind": "huber", "scale": 0.1}})"));
+  for (const BlockGradientCheck& c :
+       check_device_term_gradient(term, *frame_.rig, 50, samples_, window_, frame_.albedo, parameters(),
+                                  all_columns(*frame_.rig), frame_.camera)) {
+    std::printf("%s %-16s analytic %+.6e numeric %+.6e relative %.2e\n", c.term.c_str(), c.block.c_str(), c.analytic,
+                c.numeric, c.relative_error);
+    EXPECT_LT(c.relative_error, 1e-3) << c.block;
+  }
+}
+
+TEST_F(LinearizeIct, GradientCheckFlagsATermWithAWrongDerivative) {
+  const LossTerm wrong(host_, "test_wrong");
+  int flagged = 0;
+  for (const BlockGradientCheck& c :
+       check_device_term_gradient(wrong, *frame_.rig, 50, samples_, window_, frame_.albedo, parameters(),
+                                  all_columns(*frame_.rig), frame_.camera)) {
+    std::printf("%s %-16s relative %.2e\n", c.term.c_str(), c.block.c_str(), c.relative_error);
+    if (c.relative_error > 1e-2) ++flagged;
+    if (c.block == "light") EXPECT_LT(c.relative_error, 1e-3);  // its light derivative is right
+    else EXPECT_GT(c.relative_error, 1e-2) << c.block;
+  }
+  EXPECT_EQ(flagged, 4);
+}
+
+}  // namespace
+}  // namespace facelab

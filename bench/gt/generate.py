@@ -28,7 +28,7 @@ from rig_mesh import read_topology
 HERE = Path(__file__).resolve().parent
 CONVENTION_TOLERANCE_PX = 0.5
 # Bumped whenever the generator changes what it writes, so cached cases are made again.
-GENERATOR_REVISION = 1
+GENERATOR_REVISION = 2
 
 # Every case: the synth performance (seed, frames, yaw, plate), how far the face is pushed back, the light
 # and the camera. Sample counts and sizes keep all cases within ~30 minutes on 2 cores.
@@ -193,7 +193,9 @@ def build_scene(mi, case, frame_meshes, fov_y, depth_cm, integrator, position_fi
         half_w = half_h * width / height
         tex = mi.Bitmap(background_texture(case["seed"]))
         scene["wall"] = {"type": "rectangle",
-                         "to_world": mi.ScalarTransform4f().translate([0, 0, wall_z]).scale([half_w, half_h, 1]),
+                         # A rectangle faces +z: turned about x to face the camera (its BSDF is one-sided).
+                         "to_world": mi.ScalarTransform4f().translate([0, 0, wall_z]).rotate([1, 0, 0], 180)
+                                     .scale([half_w, half_h, 1]),
                          "bsdf": {"type": "diffuse", "reflectance": {"type": "bitmap", "bitmap": tex,
                                                                      "raw": True, "filter_type": "bilinear"}}}
     for shapes in frame_meshes.values():
@@ -255,7 +257,7 @@ def make_case(name, case, args):
     stamp = out / "generated.json"
     if stamp.exists() and not args.force:
         meta = json.loads(stamp.read_text())
-        if meta.get("revision") == GENERATOR_REVISION and meta.get("case") == case:
+        if meta.get("revision") == GENERATOR_REVISION and meta.get("case") == json.loads(json.dumps(case)):
             log(f"{name}: cached in {out}")
             return meta
     if out.exists():

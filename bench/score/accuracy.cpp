@@ -139,6 +139,7 @@ ActorScore score_actor(const Rig& rig, const SolvedActor& truth, const SolvedAct
   ActorScore s;
   s.actor = truth.name;
   s.vertex_error_mm.assign(face.size(), 0.0);
+  s.aligned_error_mm.assign(face.size(), 0.0);
   std::vector<double> vertex_errors, aligned_errors;
   // Consecutive scored frames, for jitter: frame number → (truth, solution) face vertices.
   std::map<int, std::pair<std::vector<Vec3>, std::vector<Vec3>>> scored;
@@ -162,7 +163,10 @@ ActorScore score_actor(const Rig& rig, const SolvedActor& truth, const SolvedAct
     fs.reprojection_px = mean(d2);
     const std::vector<Vec3> aligned = align_similarity(es.camera_mm, et.camera_mm);
     std::vector<double> da(face.size());
-    for (std::size_t i = 0; i < face.size(); ++i) da[i] = distance(aligned[i], et.camera_mm[i]);
+    for (std::size_t i = 0; i < face.size(); ++i) {
+      da[i] = distance(aligned[i], et.camera_mm[i]);
+      s.aligned_error_mm[i] += da[i];
+    }
     fs.aligned_mm = mean(da);
     std::vector<double> dl;
     for (std::size_t i = 0; i < es.landmark_pixels.size(); ++i) dl.push_back(distance(es.landmark_pixels[i], et.landmark_pixels[i]));
@@ -188,7 +192,8 @@ ActorScore score_actor(const Rig& rig, const SolvedActor& truth, const SolvedAct
 
   s.scored_frames = static_cast<int>(s.frames.size());
   s.coverage = s.truth_frames == 0 ? kNaN : double(s.scored_frames) / double(s.truth_frames);
-  for (double& e : s.vertex_error_mm) e = s.scored_frames == 0 ? kNaN : e / s.scored_frames;
+  for (auto* errors : {&s.vertex_error_mm, &s.aligned_error_mm})
+    for (double& e : *errors) e = s.scored_frames == 0 ? kNaN : e / s.scored_frames;
   auto frame_mean = [&](double FrameScore::*field) {
     std::vector<double> v;
     for (const FrameScore& f : s.frames) v.push_back(f.*field);

@@ -44,7 +44,8 @@ struct ActorScore {
   // Mean norm of the second temporal difference of face-vertex positions (mm per frame²).
   double jitter_mm = 0, jitter_truth_mm = 0;
   std::vector<FrameScore> frames;
-  std::vector<double> vertex_error_mm;  // per face vertex, mean over scored frames (the heat-map)
+  std::vector<double> vertex_error_mm;   // per face vertex, mean over scored frames (the heat-map)
+  std::vector<double> aligned_error_mm;  // the same after the per-frame similarity alignment
 };
 
 struct Score {

@@ -125,10 +125,14 @@ int run(int argc, char** argv) {
     doc["scores"] = json::Value::array();
     for (const Score& s : scores) {
       json::Value j = to_json(s, true);
+      auto values = [](const std::vector<double>& v) {
+        json::Value out = json::Value::array();
+        for (double e : v) out.push_back(std::isfinite(e) ? json::Value(e) : json::Value(nullptr));
+        return out;
+      };
       for (std::size_t a = 0; a < s.actors.size(); ++a) {
-        json::Value errors = json::Value::array();
-        for (double e : s.actors[a].vertex_error_mm) errors.push_back(std::isfinite(e) ? json::Value(e) : json::Value(nullptr));
-        j["actors"][a]["vertex_error_mm"] = errors;
+        j["actors"][a]["vertex_error_mm"] = values(s.actors[a].vertex_error_mm);
+        j["actors"][a]["aligned_error_mm"] = values(s.actors[a].aligned_error_mm);
       }
       doc["scores"].push_back(j);
     }

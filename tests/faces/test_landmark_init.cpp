@@ -105,11 +105,20 @@ FaceExtent face_extent(const Pose& pose, const std::vector<double>& identity) {
 
 enum class Actor { kKnown, kUnknown };
 
+// The largest errors over a case's frames as measured with these seeds and 0.3 px of noise (Release build,
+// AMD EPYC). The targets (3°, 1 cm, 1.5 px) sit far above what landmarks whose
+// answer is exact give, so the tests hold the code to what it achieves, with kMargin for another compiler
+// or Ceres version: a regression to 3× the figure fails.
+struct Measured {
+  double rotation_deg, position_cm, reprojection_px;
+};
+constexpr double kMargin = 1.5;
+
 // Three frames of one actor around `yaw_deg`, solved without a given pose. A known actor's identity is
 // given; an unknown one's is solved, and then its size and distance trade off exactly (a face s times
 // larger at s times the distance projects the same), so its position is compared after scaling by the
 // size ratio, and the raw depth error only printed: the identity prior alone pins the size.
-void expect_recovered(double yaw_deg, Actor actor) {
+void expect_recovered(double yaw_deg, Actor actor, const Measured& measured) {
   std::mt19937 random(static_cast<unsigned>(7 + yaw_deg));
   const std::vector<double> identity = random_identity(random);
   std::vector<Truth> truths;
@@ -141,26 +150,26 @@ void expect_recovered(double yaw_deg, Actor actor) {
               << " at " << truths[f].pose.translation[2] << "), size ratio " << 1 / scale
               << ", face centre after scaling " << position << " cm, reprojection " << solved.reprojection_error_px
               << " px over " << solved.landmarks_used << " landmarks\n";
-    EXPECT_LE(rotation, 3.0) << "frame " << f + 1;
-    EXPECT_LE(actor == Actor::kKnown ? translation : position, 1.0) << "frame " << f + 1;
-    EXPECT_LE(solved.reprojection_error_px, 1.5) << "frame " << f + 1;
+    EXPECT_LE(rotation, kMargin * measured.rotation_deg) << "frame " << f + 1;
+    EXPECT_LE(actor == Actor::kKnown ? translation : position, kMargin * measured.position_cm) << "frame " << f + 1;
+    EXPECT_LE(solved.reprojection_error_px, kMargin * measured.reprojection_px) << "frame " << f + 1;
   }
 }
 
 TEST(LandmarkInit, RecoversAKnownActorsPoseFromAFrontalStartWithoutAGivenPose) {
-  expect_recovered(0, Actor::kKnown);
+  expect_recovered(0, Actor::kKnown, {0.251, 0.080, 0.395});
 }
 
 TEST(LandmarkInit, RecoversAKnownActorsPoseFromASixtyDegreeProfileStartWithoutAGivenPose) {
-  expect_recovered(60, Actor::kKnown);
+  expect_recovered(60, Actor::kKnown, {0.431, 0.341, 0.425});
 }
 
 TEST(LandmarkInit, RecoversAnUnknownActorsPoseUpToItsSizeFromAFrontalStart) {
-  expect_recovered(0, Actor::kUnknown);
+  expect_recovered(0, Actor::kUnknown, {0.261, 0.088, 0.400});
 }
 
 TEST(LandmarkInit, RecoversAnUnknownActorsPoseUpToItsSizeFromASixtyDegreeProfileStart) {
-  expect_recovered(60, Actor::kUnknown);
+  expect_recovered(60, Actor::kUnknown, {0.512, 0.275, 0.373});
 }
 
 TEST(LandmarkInit, FirstGuessFromTheRigidPointsIsNearTheTruth) {
@@ -168,10 +177,12 @@ TEST(LandmarkInit, FirstGuessFromTheRigidPointsIsNearTheTruth) {
   const Truth truth = random_truth(random, 60);
   const LandmarkFrameInit guess = initializer().first_guess(observe(truth, random_identity(random), 1, random));
   ASSERT_EQ(guess.status, FrameStatus::kOk);
-  std::cout << "PnP on the neutral: rotation error " << rotation_difference_deg(guess.pose, truth.pose) << " deg\n";
-  // The neutral is not the actor and the expression is unknown: near enough for Ceres to start from.
-  EXPECT_LE(rotation_difference_deg(guess.pose, truth.pose), 10.0);
-  EXPECT_LE(translation_error(guess.pose, truth.pose), 5.0);
+  std::cout << "PnP on the neutral: rotation error " << rotation_difference_deg(guess.pose, truth.pose)
+            << " deg, translation " << translation_error(guess.pose, truth.pose) << " cm\n";
+  // The neutral is not the actor and the expression is unknown, yet its rigid points place the head this
+  // near (measured: 1.02°, 0.95 cm).
+  EXPECT_LE(rotation_difference_deg(guess.pose, truth.pose), kMargin * 1.02);
+  EXPECT_LE(translation_error(guess.pose, truth.pose), kMargin * 0.95);
 }
 
 TEST(LandmarkInit, ExcludesTheLandmarksHiddenOnAProfile) {
@@ -219,7 +230,9 @@ TEST(LandmarkInit, FrameWithoutLandmarksIsNoFaceAndTheOthersStillSolve) {
   EXPECT_EQ(result.frames[1].status, FrameStatus::kNoFace);
   for (int f : {0, 2}) {
     ASSERT_EQ(result.frames[f].status, FrameStatus::kOk);
-    EXPECT_LE(rotation_difference_deg(result.frames[f].pose, truths[f].pose), 3.0);
+    const double rotation = rotation_difference_deg(result.frames[f].pose, truths[f].pose);
+    std::cout << "frame " << f + 1 << " beside the empty frame: rotation error " << rotation << " deg\n";
+    EXPECT_LE(rotation, kMargin * 1.82);  // measured: 1.55°, 1.81° (an unknown actor, no noise model)
   }
 }
 
@@ -287,7 +300,7 @@ LandmarkObservation observe_jaw_on_outline(const Truth& truth, const std::vector
   return observation;
 }
 
-void expect_jaw_on_outline_recovered(double yaw_deg) {
+void expect_jaw_on_outline_recovered(double yaw_deg, const Measured& measured) {
   std::mt19937 random(static_cast<unsigned>(17 + yaw_deg));
   const std::vector<double> identity = random_identity(random);
   const Truth truth = random_truth(random, yaw_deg);
@@ -302,18 +315,18 @@ void expect_jaw_on_outline_recovered(double yaw_deg) {
   std::cout << "yaw " << yaw_deg << ": rotation error " << rotation_difference_deg(solved.pose, truth.pose)
             << " deg, translation " << translation_error(solved.pose, truth.pose) << " cm, reprojection "
             << solved.reprojection_error_px << " px, " << jaw_used << " of 17 jaw points used\n";
-  EXPECT_LE(rotation_difference_deg(solved.pose, truth.pose), 3.0);
-  EXPECT_LE(translation_error(solved.pose, truth.pose), 1.0);
-  EXPECT_LE(solved.reprojection_error_px, 1.5);
+  EXPECT_LE(rotation_difference_deg(solved.pose, truth.pose), kMargin * measured.rotation_deg);
+  EXPECT_LE(translation_error(solved.pose, truth.pose), kMargin * measured.position_cm);
+  EXPECT_LE(solved.reprojection_error_px, kMargin * measured.reprojection_px);
   EXPECT_EQ(jaw_used, 17);  // the outline is always in sight
 }
 
 TEST(LandmarkInit, JawPointsOnTheOutlineFollowTheContourRuleFromAFrontalStart) {
-  expect_jaw_on_outline_recovered(0);
+  expect_jaw_on_outline_recovered(0, {0.323, 0.181, 0.486});
 }
 
 TEST(LandmarkInit, JawPointsOnTheOutlineFollowTheContourRuleFromASixtyDegreeProfileStart) {
-  expect_jaw_on_outline_recovered(60);
+  expect_jaw_on_outline_recovered(60, {0.293, 0.060, 0.482});
 }
 
 // The same outline with the jaw fixed to its landmark vertices: on a profile the far side's vertices are

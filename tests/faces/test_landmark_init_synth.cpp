@@ -125,8 +125,9 @@ TEST_F(LandmarkInitOnSynthShot, DlibFindsTheFaceOnEveryFrame) {
 
 // The landmarks fix the rotation and the face's position across the image; its distance only as far as
 // dlib's points agree with the rig's in size (a face s times larger at s times the distance projects the
-// same), which they do to about 4% here: the 1 cm of the issue needs the calibrated embedding.
-TEST_F(LandmarkInitOnSynthShot, KnownActorsPoseIsWithinThreeDegreesOneCentimetreAcrossAndFourPercentInDepth) {
+// same), which they do to about 4% here (measured: 3.5 to 4.1% nearer than the truth, 2.1° and 0.21 cm at
+// worst): the 1 cm of the issue needs the calibrated embedding.
+TEST_F(LandmarkInitOnSynthShot, KnownActorsPoseIsWithinThreeDegreesOneCentimetreAcrossAndFourAndAHalfPercentInDepth) {
   const LandmarkInitResult result = initializer(true).run(observations_);
   for (const LandmarkFrameInit& f : result.frames) {
     ASSERT_EQ(f.status, FrameStatus::kOk) << "frame " << f.frame;

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "facelab/error.h"
+#include "facelab/plugin/abi.h"
 #include "support/test_support.h"
 
 namespace facelab {
@@ -38,10 +39,18 @@ TEST(PluginHost, ListsTheDetectorsOfAPluginFolder) {
   EXPECT_TRUE(host.refused().empty());
 }
 
+// The test plugin claims ABI 1.3; minors only append, so a 1.1 host lists it without a complaint and uses
+// all it knows of it, set_frame (new in 1.1) included.
+static_assert(FACELAB_PLUGIN_ABI_MAJOR == 1 && FACELAB_PLUGIN_ABI_MINOR < 3,
+              "the test plugin's ABI 1.3 must be newer than the host's");
 TEST(PluginHost, AcceptsANewerMinorVersion) {
-  // The test plugin claims ABI 1.3; minors only append, so a 1.1 host uses what it knows.
   const PluginHost host({plugin_folder("good")});
-  EXPECT_NO_THROW(host.landmark_detector("test_good"));
+  EXPECT_TRUE(host.refused().empty());
+  ASSERT_EQ(host.landmark_detectors().size(), 1u);
+  LandmarkDetector detector(host, "test_good");
+  detector.set_frame(3);  // the test plugin then reports 3 faces
+  const std::vector<std::uint8_t> grey(32 * 24 * 3, 128);
+  EXPECT_EQ(detector.detect(RgbImageView{32, 24, 32 * 3, grey.data()}).size(), 3u);
 }
 
 TEST(PluginHost, RefusesAnotherAbiMajorNamingTheFileAndBothVersions) {

@@ -160,15 +160,20 @@ TEST(Rotation, LogSo3InvertsExpSo3) {
   }
 }
 
-// Ry(yaw)·Rx(pitch)·Rz(roll): a pure yaw is a turn about y, and the roll applies first.
+// Ry(yaw)·Rx(pitch)·Rz(roll): a pure yaw is a turn about y, and the roll applies first. The expected matrix
+// is that product multiplied out by hand, so neither multiply() nor exp_so3() builds it.
 TEST(Rotation, YawPitchRollComposesAboutTheCameraAxesInThatOrder) {
   const Vec3 yaw = yaw_pitch_roll(30, 0, 0);
   EXPECT_NEAR(yaw[0], 0, 1e-15);
   EXPECT_NEAR(yaw[1], kPi / 6, 1e-12);
   EXPECT_NEAR(yaw[2], 0, 1e-15);
   const Mat3 m = exp_so3(yaw_pitch_roll(20, 10, 5));
-  const Mat3 expected = multiply(exp_so3({0, 20 * kPi / 180, 0}),
-                                 multiply(exp_so3({10 * kPi / 180, 0, 0}), exp_so3({0, 0, 5 * kPi / 180})));
+  const double ca = std::cos(20 * kPi / 180), sa = std::sin(20 * kPi / 180);
+  const double cb = std::cos(10 * kPi / 180), sb = std::sin(10 * kPi / 180);
+  const double cc = std::cos(5 * kPi / 180), sc = std::sin(5 * kPi / 180);
+  const Mat3 expected{{{ca * cc + sa * sb * sc, sa * sb * cc - ca * sc, sa * cb},
+                       {cb * sc, cb * cc, -sb},
+                       {ca * sb * sc - sa * cc, sa * sc + ca * sb * cc, ca * cb}}};
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) EXPECT_NEAR(m[i][j], expected[i][j], 1e-12) << i << "," << j;
 }
@@ -190,6 +195,24 @@ TEST(Pose, MatrixIsExpOfRotationTimesRigToCameraAxes) {
   EXPECT_NEAR(m[2][0], -1.0, 1e-15);
   EXPECT_NEAR(m[1][1], -1.0, 1e-15);
   EXPECT_NEAR(m[0][2], -1.0, 1e-15);
+}
+
+// DESIGN.md §4 on a rotation with no symmetry to hide an error: r a third of a turn about (1, 1, 1)/√3,
+// Exp(r) taking x to y, y to z and z to x, so R = Exp(r)·R₀ = [[0, 0, −1], [1, 0, 0], [0, −1, 0]] (R₀·Exp(r),
+// Exp(−r)·R₀ and the transpose all differ from it), and X_cam = R·X_rig + t.
+TEST(Pose, MatrixAndTransformFollowTheDesignOnAGeneralRotation) {
+  Pose pose;
+  const double angle = 2 * kPi / 3 / std::sqrt(3.0);
+  pose.rotation = {angle, angle, angle};
+  pose.translation = {0.5, -1.0, 60.0};
+  const Mat3 expected{{{0, 0, -1}, {1, 0, 0}, {0, -1, 0}}};
+  const Mat3 m = pose.matrix();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(m[i][j], expected[i][j], 1e-15) << i << "," << j;
+  const Vec3 x = pose.to_camera({1.0, 2.0, 3.0});
+  EXPECT_NEAR(x[0], 0.5 - 3.0, 1e-14);
+  EXPECT_NEAR(x[1], -1.0 + 1.0, 1e-14);
+  EXPECT_NEAR(x[2], 60.0 - 2.0, 1e-14);
 }
 
 TEST(ProjectionJacobian, MatchesCentralDifferences) {

@@ -14,4 +14,4 @@ facelab_add_test(test_render_performance SOURCES test_performance.cpp LIBS facel
 facelab_add_test(test_render_synth_ict SOURCES test_synth_ict.cpp LIBS facelab_render LABELS rig)
 facelab_add_test(test_render_review_render_ict SOURCES test_review_render_ict.cpp
                  LIBS facelab_render OpenImageIO::OpenImageIO LABELS rig)
-facelab_add_test(test_render_synth SOURCES test_synth.cpp LIBS facelab_render LABELS unit)
+facelab_add_test(test_render_synth SOURCES test_synth.cpp LIBS facelab_render facelab_kernel_headers LABELS unit)

@@ -205,11 +205,23 @@ TEST(RasterComparison, CatchesATenthOfAPixel) {
   EXPECT_FALSE(diff.within_tolerance()) << diff;
 }
 
-TEST(Coverage, RightTriangleCoversItsAreaWithinOnePixelRow) {
+// Legs of 100 and 50 px from (100.3, 100.7), the hypotenuse x + 2y = 401.7. Centres (i + ½, j + ½) inside:
+// i ≥ 100, j ≥ 101 and i ≤ 400 − 2j, i.e. 301 − 2j pixels on row j = 101..150, 2500 in all: the area, as
+// no centre lies within 0.2 px of an edge.
+TEST(Coverage, RightTriangleCoversThePixelsWhoseCentresItHolds) {
   Mesh mesh;
   mesh.triangle_at({100.3, 200.3, 100.3}, {100.7, 100.7, 150.7}, {3.0, 4.0, 5.0});
   const VisibilityBuffer buffer = rasterise_on_device(mesh, {0}, kPlate);
-  EXPECT_NEAR(pixels_of(buffer, 0), 100.0 * 50.0 / 2.0, 100.0);
+  EXPECT_EQ(pixels_of(buffer, 0), 2500);
+  // The corners of that count, each beside a pixel whose centre lies just outside.
+  EXPECT_EQ(triangle_at_pixel(buffer, 100, 101), 0);
+  EXPECT_EQ(triangle_at_pixel(buffer, 99, 101), -1);
+  EXPECT_EQ(triangle_at_pixel(buffer, 100, 100), -1);
+  EXPECT_EQ(triangle_at_pixel(buffer, 198, 101), 0);
+  EXPECT_EQ(triangle_at_pixel(buffer, 199, 101), -1);
+  EXPECT_EQ(triangle_at_pixel(buffer, 100, 150), 0);
+  EXPECT_EQ(triangle_at_pixel(buffer, 101, 150), -1);
+  EXPECT_EQ(triangle_at_pixel(buffer, 100, 151), -1);
 }
 
 TEST(Coverage, SquareOfTwoTrianglesCoversEveryPixelExactlyOnce) {
@@ -349,14 +361,33 @@ TEST(Interpolation, BarycentricsAndDepthArePerspectiveCorrect) {
   EXPECT_LT(worst_z, 1e-5);
 }
 
+// A region whose width and height are not whole tiles (60 × 30 against 16 × 16), with triangles that cross
+// each of its edges and one in the tiles' overhang beyond its right and bottom edges: the region's buffer
+// is the plate's cut to the region, pixel for pixel, for every depth test the device has.
 TEST(Region, PixelsOutsideTheRegionAreNotWritten) {
   Mesh mesh;
-  mesh.triangle_at({0, 640, 0}, {0, 0, 480}, {5.0, 5.0, 5.0});
+  mesh.triangle_at({180, 230, 180}, {90, 90, 140}, {5.0, 5.0, 5.0});   // across the left and top edges
+  mesh.triangle_at({250, 275, 250}, {120, 120, 145}, {5.0, 5.0, 5.0});  // across the right and bottom edges
+  mesh.triangle_at({260.5, 263.5, 260.5}, {100, 100, 135}, {4.0, 4.0, 4.0});  // right of it, in its last tiles
+  mesh.triangle_at({205, 240, 205}, {130.5, 130.5, 133.5}, {4.0, 4.0, 4.0});  // below it, in its last tiles
   const PixelRegion region{200, 100, 260, 130};
-  const VisibilityBuffer buffer = rasterise_on_device(mesh, {0}, region);
-  ASSERT_EQ(buffer.triangle.size(), 60u * 30u);
-  EXPECT_EQ(triangle_at_pixel(buffer, 200, 100), 0);
-  EXPECT_EQ(triangle_at_pixel(buffer, 259, 129), 0);
+  const compute::DeviceInfo device = compute::Context().device();
+  for (DepthTest test : {DepthTest::kTileBinning, DepthTest::kAtomicMin, DepthTest::kCompareExchange}) {
+    if (test != DepthTest::kTileBinning && !device.int64_base_atomics) continue;
+    if (test == DepthTest::kAtomicMin && !device.int64_extended_atomics) continue;
+    const VisibilityBuffer plate = rasterise_on_device(mesh, mesh.all_ids(), kPlate, test);
+    const VisibilityBuffer cut = rasterise_on_device(mesh, mesh.all_ids(), region, test);
+    ASSERT_EQ(cut.triangle.size(), 60u * 30u);
+    long differing = 0, covered = 0;
+    for (int y = region.y0; y < region.y1; ++y)
+      for (int x = region.x0; x < region.x1; ++x) {
+        differing += triangle_at_pixel(cut, x, y) != triangle_at_pixel(plate, x, y);
+        covered += triangle_at_pixel(cut, x, y) >= 0;
+      }
+    EXPECT_EQ(differing, 0) << "depth test " << static_cast<int>(test);
+    EXPECT_GT(covered, 0) << "the fixture should reach into the region";
+    EXPECT_EQ(pixels_of(cut, 2) + pixels_of(cut, 3), 0) << "depth test " << static_cast<int>(test);
+  }
 }
 
 TEST(Region, OneOutsideThePlateIsAUsageError) {

@@ -1,5 +1,6 @@
 // Review renders on the ICT rig: the files per frame, the multi-layer EXR's channels and windows as
-// DESIGN.md §8 specifies, and a ground-truth render over the clean synthetic plates leaving no residual.
+// DESIGN.md §8 specifies, a ground-truth render over the clean synthetic plates leaving no residual, and
+// over the noisy ones leaving the noise, plate − render.
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imageio.h>
@@ -7,9 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <memory>
 
 #include "facelab/compute.h"
+#include "facelab/plates.h"
 #include "facelab/review_render.h"
 #include "facelab/shot.h"
 #include "facelab/solution.h"
@@ -33,17 +36,19 @@ class ReviewOfGroundTruth : public ::testing::Test {
     synth.width = 160;
     synth.height = 120;
     synth.keep_clean = true;
-    const SynthResult shot_files = synthesise_shot(context, synth);
+    shot_files_ = synthesise_shot(context, synth);
 
-    Shot shot = read_shot(shot_files.shot);
-    shot.plates.path = shot_files.clean_plates;
+    Shot shot = read_shot(shot_files_.shot);
+    shot.plates.path = shot_files_.clean_plates;
     out_ = dir / "review";
     ReviewOptions options;
     options.out = out_;
     options.frames = std::array<int, 2>{2, 3};
-    summary_ = render_review(context, shot, read_solution(shot_files.ground_truth), shot_files.ground_truth, options);
+    summary_ =
+        render_review(context, shot, read_solution(shot_files_.ground_truth), shot_files_.ground_truth, options);
   }
 
+  SynthResult shot_files_;
   fs::path out_;
   ReviewSummary summary_;
 };
@@ -146,6 +151,58 @@ TEST_F(ReviewOfGroundTruth, ResidualOverTheCleanPlatesIsZeroInsideTheMask) {
   }
   EXPECT_LE(worst, 1e-4);
   EXPECT_GT(colour, 0.05) << "the render itself must not be black";
+}
+
+// The same ground truth over the plates with their sensor noise (σ = 0.005): inside the mask the render is
+// the clean plate, so the residual is exactly the noise, noisy − clean, with that sign; outside it is 0.
+TEST_F(ReviewOfGroundTruth, ResidualOverTheNoisyPlatesIsTheNoiseInsideTheMaskAndZeroOutside) {
+  compute::Context context;
+  const Shot shot = read_shot(shot_files_.shot);
+  ASSERT_EQ(shot.plates.path, shot_files_.plates);
+  ReviewOptions options;
+  options.out = out_.parent_path() / "review-noisy";
+  options.frames = std::array<int, 2>{2, 2};
+  render_review(context, shot, read_solution(shot_files_.ground_truth), shot_files_.ground_truth, options);
+
+  auto in = open_exr(options.out / "actor1.0002.exr");
+  ASSERT_TRUE(in);
+  const OIIO::ImageSpec spec = in->spec();
+  std::vector<float> pixels(std::size_t(spec.width) * spec.height * spec.nchannels);
+  ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()));
+  PlateSource noisy_source, clean_source;
+  noisy_source.path = shot_files_.plates;
+  clean_source.path = shot_files_.clean_plates;
+  Plates noisy_plates(noisy_source), clean_plates(clean_source);
+  const Image& noisy = noisy_plates.frame(2);
+  const Image& clean = clean_plates.frame(2);
+
+  const int m = channel(spec, "mask.Y"), r = channel(spec, "residual.R");
+  double worst_inside = 0, worst_outside = 0, noise_power = 0;
+  long inside = 0, outside = 0;
+  for (int y = 0; y < spec.height; ++y)
+    for (int x = 0; x < spec.width; ++x) {
+      const float* p = &pixels[(std::size_t(y) * spec.width + x) * spec.nchannels];
+      const float* n = noisy.pixel(spec.x + x, spec.y + y);
+      const float* c = clean.pixel(spec.x + x, spec.y + y);
+      const bool covered = p[m] != 0.0f;
+      (covered ? inside : outside) += 1;
+      for (int k = 0; k < 3; ++k) {
+        if (covered) {
+          worst_inside = std::max(worst_inside, double(std::abs(p[r + k] - (n[k] - c[k]))));
+          noise_power += double(n[k] - c[k]) * (n[k] - c[k]);
+        } else {
+          worst_outside = std::max(worst_outside, double(std::abs(p[r + k])));
+        }
+      }
+    }
+  std::cout << "over the noisy plate: residual within " << worst_inside << " of noisy − clean on " << inside
+            << " covered pixels (noise RMS " << std::sqrt(noise_power / (3.0 * inside)) << "), largest outside "
+            << worst_outside << " on " << outside << "\n";
+  ASSERT_GT(inside, 0);
+  ASSERT_GT(outside, 0) << "the data window should reach beyond the head";
+  EXPECT_GT(std::sqrt(noise_power / (3.0 * inside)), 0.004) << "the residual to check is the noise, σ = 0.005";
+  EXPECT_LE(worst_inside, 1e-4) << "residual = plate − render inside the mask";
+  EXPECT_EQ(worst_outside, 0.0) << "no residual outside the mask";
 }
 
 }  // namespace

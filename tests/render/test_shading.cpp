@@ -1,6 +1,7 @@
 // SH shading (DESIGN.md §5): the kernel against its twin on a hand-made visibility buffer, the constant
-// environment, the irradiance/π folding against a numeric integral over the sphere, and the basis gradient
-// against finite differences (with a negative control).
+// environment, the basis and its gradient against §5's formulas evaluated by hand, the irradiance/π folding
+// against a numeric integral over the sphere, and the basis gradient against finite differences (with a
+// negative control).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -232,6 +233,57 @@ std::array<double, 3> irradiance_by_integration(const std::array<double, 3>& n) 
     }
   }
   return sum;
+}
+
+// Unit directions with rational coordinates, none on an axis and no two coordinates of equal magnitude, so
+// that a swapped pair of basis functions, a dropped factor or a sign (Condon–Shortley) changes a value.
+constexpr std::array<std::array<float, 3>, 3> kOffAxisDirections{{
+    {2.0f / 7, 6.0f / 7, 3.0f / 7}, {0.6f, -0.48f, 0.64f}, {-2.0f / 7, 3.0f / 7, -6.0f / 7}}};
+
+// DESIGN.md §5's formulas evaluated by hand at kOffAxisDirections, to 7 decimals: Y0 = 0.282095,
+// Y1..Y3 = 0.488603 (y, z, x), Y4 = 1.092548 xy, Y5 = 1.092548 yz, Y6 = 0.315392 (3z² − 1),
+// Y7 = 1.092548 xz, Y8 = 0.546274 (x² − y²). E.g. at (2, 6, 3)/7: Y6 = 0.315392 (27/49 − 1) = −0.1416046.
+constexpr float kBasisByHand[3][FL_SH_COUNT] = {
+    {0.2820950f, 0.4188026f, 0.2094013f, 0.1396009f, 0.2675628f, 0.4013442f, -0.1416046f, 0.1337814f, -0.3567504f},
+    {0.2820950f, -0.2345294f, 0.3127059f, 0.2931618f, -0.3146538f, -0.3356307f, 0.0721617f, 0.4195384f, 0.0707971f},
+    {0.2820950f, 0.2094013f, -0.4188026f, -0.1396009f, -0.1337814f, -0.4013442f, 0.3797577f, 0.2675628f, -0.0557422f}};
+
+// ∂Y_k/∂x, ∂Y_k/∂y, ∂Y_k/∂z of the same polynomials at the same directions, by hand: e.g. ∂Y8/∂y = −2 · 0.546274 y,
+// ∂Y6/∂z = 6 · 0.315392 z.
+constexpr float kGradientByHand[3][3][FL_SH_COUNT] = {
+    {{0, 0, 0, 0.4886030f, 0.9364697f, 0, 0, 0.4682349f, 0.3121566f},
+     {0, 0.4886030f, 0, 0, 0.3121566f, 0.4682349f, 0, 0, -0.9364697f},
+     {0, 0, 0.4886030f, 0, 0, 0.9364697f, 0.8110080f, 0.3121566f, 0}},
+    {{0, 0, 0, 0.4886030f, -0.5244230f, 0, 0, 0.6992307f, 0.6555288f},
+     {0, 0.4886030f, 0, 0, 0.6555288f, 0.6992307f, 0, 0, 0.5244230f},
+     {0, 0, 0.4886030f, 0, 0, -0.5244230f, 1.2111053f, 0.6555288f, 0}},
+    {{0, 0, 0, 0.4886030f, 0.4682349f, 0, 0, -0.9364697f, -0.3121566f},
+     {0, 0.4886030f, 0, 0, -0.3121566f, -0.9364697f, 0, 0, -0.4682349f},
+     {0, 0, 0.4886030f, 0, 0, 0.4682349f, -1.6220160f, -0.3121566f, 0}}};
+
+// The 7-decimal rounding of the table and float arithmetic, with room to spare; far below any slip.
+constexpr float kByHandTolerance = 2e-6f;
+
+// What stored light coefficients mean: the order k = l² + l + m, the signs and the constants of §5.
+TEST(ShBasis, EachFunctionHasDesignsFormulaAtDirectionsOffTheAxes) {
+  for (int d = 0; d < 3; ++d) {
+    float y[FL_SH_COUNT];
+    fl_sh_basis(kOffAxisDirections[d].data(), y);
+    for (int k = 0; k < FL_SH_COUNT; ++k)
+      EXPECT_NEAR(y[k], kBasisByHand[d][k], kByHandTolerance) << "Y" << k << " at direction " << d;
+  }
+}
+
+// The layout dy[9j + k] = ∂Y_k/∂n_j as well as the values: the solver reads it by index.
+TEST(ShBasis, GradientHasTheDerivativesOfDesignsFormulaAtDirectionsOffTheAxes) {
+  for (int d = 0; d < 3; ++d) {
+    float dy[3 * FL_SH_COUNT];
+    fl_sh_basis_gradient(kOffAxisDirections[d].data(), dy);
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < FL_SH_COUNT; ++k)
+        EXPECT_NEAR(dy[FL_SH_COUNT * j + k], kGradientByHand[d][j][k], kByHandTolerance)
+            << "dY" << k << "/d" << "xyz"[j] << " at direction " << d;
+  }
 }
 
 TEST(ShBasis, IsOrthonormalOnTheSphere) {

@@ -2,6 +2,7 @@
 // and the SH lights; the options synth refuses.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -9,6 +10,7 @@
 #include "facelab/error.h"
 #include "facelab/rig_render.h"
 #include "facelab/synth.h"
+#include "shared/sh.h"
 #include "support/test_support.h"
 
 namespace facelab {
@@ -72,11 +74,30 @@ TEST(DirectionalLight, ShadesASurfaceFacingItByItsStrengthUpToTheBandTwoTruncati
   EXPECT_NEAR(shade, 0.8f * 1.0625f, 1e-4f);
 }
 
+std::array<float, 3> shade(const ShLight& light, std::array<float, 3> n) {
+  const float length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  for (float& c : n) c /= length;
+  std::array<float, 3> rgb;
+  fl_sh_irradiance(light[0].data(), n.data(), rgb.data());
+  return rgb;
+}
+
+// Camera space, facing the camera (−z): surfaces turned 45° to the left and right of the image and a little
+// up, as the two cheeks are. The key's side varies with the seed, so the brighter side is found first; the
+// key is the warm light (tint 1, 0.94, 0.86) and the fill the cool one, which tells the key's side from the
+// fill's whatever their strengths. Over these seeds the brighter side has at least 1.35× the other's green.
 TEST(KeyFillLight, IsBrighterOnTheKeySideAndDeterministic) {
-  const ShLight a = key_fill_light(3), b = key_fill_light(3);
-  EXPECT_EQ(a, b);
-  EXPECT_GT(a[0][0], 0.0f) << "ambient and both lights add to the constant band";
-  EXPECT_NE(key_fill_light(4), a);
+  for (std::uint64_t seed = 1; seed <= 16; ++seed) {
+    const ShLight light = key_fill_light(seed);
+    const std::array<float, 3> left = shade(light, {-1.0f, -0.3f, -1.0f}), right = shade(light, {1.0f, -0.3f, -1.0f});
+    const std::array<float, 3>& bright = left[1] > right[1] ? left : right;
+    const std::array<float, 3>& dim = left[1] > right[1] ? right : left;
+    EXPECT_GT(bright[1], 1.2f * dim[1]) << "seed " << seed << ": one side is the key's";
+    EXPECT_GT(bright[0] / bright[2], dim[0] / dim[2]) << "seed " << seed << ": the brighter side is the warm key's";
+    EXPECT_GT(shade(light, {0, -0.5f, -1})[1], shade(light, {0, 0.5f, -1})[1]) << "seed " << seed << ": from above";
+  }
+  EXPECT_EQ(key_fill_light(3), key_fill_light(3));
+  EXPECT_NE(key_fill_light(4), key_fill_light(3));
 }
 
 TEST(SynthOptions, RefuseAHeadYawOfNinetyDegreesOrMore) {

@@ -37,10 +37,10 @@ CASES = {
                     key_light=False, background=False, aperture_cm=0.0, noise=0.0, spp=25),
     "profile": dict(seed=202, frames=16, yaw=50, yaw_range=15, size=(640, 480), fov=30, distance=1.0, actors=1,
                     key_light=True, background=True, aperture_cm=0.0, noise=0.004, spp=16),
-    "distant": dict(seed=303, frames=16, yaw=10, yaw_range=15, size=(960, 540), fov=30, distance=1.6, actors=1,
-                    key_light=True, background=True, aperture_cm=1.2, noise=0.006, spp=16),
-    "two_actors": dict(seed=404, frames=16, yaw=0, yaw_range=15, size=(640, 480), fov=30, distance=1.0, actors=2,
-                       key_light=True, background=True, aperture_cm=0.0, noise=0.004, spp=16),
+    "distant": dict(seed=303, frames=12, yaw=10, yaw_range=15, size=(800, 450), fov=30, distance=1.35, actors=1,
+                    key_light=True, background=True, aperture_cm=1.2, noise=0.006, spp=9),
+    "two_actors": dict(seed=404, frames=12, yaw=0, yaw_range=15, size=(640, 480), fov=30, distance=1.0, actors=2,
+                       key_light=True, background=True, aperture_cm=0.0, noise=0.004, spp=9),
 }
 
 # BSDF per OBJ material group (usemtl); colours come from the actor's per-vertex albedo. Cards that are

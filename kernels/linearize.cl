@@ -259,9 +259,10 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void evaluat
   }
 }
 
-/* Per vertex, the gathered albedo gradient of the term and its Gauss-Newton diagonal (3 + 3 floats) from the
-   samples' (sample_albedo: Σ λw r ∂r/∂a_c, Σ λw (∂r/∂a_c)²), over a vertex→(sample, corner) list in increasing
-   order: a gather, never a float scatter. */
+/* Per vertex, the gathered albedo gradient of the term and a diagonal majorizer of its Gauss-Newton matrix (3 + 3
+   floats) from the samples' (sample_albedo: Σ λw r ∂r/∂a_c, Σ λw (∂r/∂a_c)²), over a vertex→(sample, corner) list
+   in increasing order: a gather, never a float scatter. A sample's albedo is Σ_i w_i a_i with Σ_i w_i = 1, so the
+   row sums Σ_s w_j (∂r/∂a)² bound the coupled matrix from above: a step a −= g / h never raises the cost. */
 __kernel void albedo_gather(__global const int* offsets, __global const int* entries, int vertex_count,
                             __global const float* sample_barycentrics, __global const float* sample_albedo,
                             __global float* vertex_albedo) {
@@ -274,7 +275,7 @@ __kernel void albedo_gather(__global const int* offsets, __global const int* ent
     fl_barycentric_weights(sample_barycentrics[2 * s], sample_barycentrics[2 * s + 1], w);
     for (int c = 0; c < 3; ++c) {
       sum[c] = sum[c] + w[corner] * sample_albedo[6 * s + c];
-      sum[3 + c] = sum[3 + c] + (w[corner] * w[corner]) * sample_albedo[6 * s + 3 + c];
+      sum[3 + c] = sum[3 + c] + w[corner] * sample_albedo[6 * s + 3 + c];
     }
   }
   for (int c = 0; c < 6; ++c) vertex_albedo[6 * v + c] = sum[c];

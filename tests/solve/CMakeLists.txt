@@ -21,3 +21,8 @@ facelab_add_test(test_solve_linearize_ict SOURCES test_linearize_ict.cpp
 target_compile_definitions(test_solve_linearize_ict PRIVATE
   FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins" FACELAB_TEST_LOSSES="${_test_losses}")
 add_dependencies(test_solve_linearize_ict ${_test_loss_targets} photometric)
+
+facelab_add_test(test_solve_frame_ict SOURCES test_solve_frame_ict.cpp
+  LIBS facelab_solve facelab_render LABELS rig)
+target_compile_definitions(test_solve_frame_ict PRIVATE FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins")
+add_dependencies(test_solve_frame_ict photometric)

@@ -76,20 +76,7 @@ class RenderedFrame {
   // Evaluates the state on the device; draws samples when asked.
   void evaluate(const FrameState& state) { device->evaluate(coefficients(state), state.pose, camera); }
 
-  PlateWindow window(int margin = 8) const {
-    const PixelRegion r = device->sample_window(camera, margin);
-    PlateWindow w;
-    w.x0 = r.x0;
-    w.y0 = r.y0;
-    w.pixels.width = r.width();
-    w.pixels.height = r.height();
-    for (int y = r.y0; y < r.y1; ++y)
-      for (int x = r.x0; x < r.x1; ++x) {
-        const float* p = plate.pixel(x, y);
-        w.pixels.rgb.insert(w.pixels.rgb.end(), p, p + 3);
-      }
-    return w;
-  }
+  PlateWindow window(int margin = 8) const { return make_plate_window(plate, device->sample_window(camera, margin)); }
 
   compute::Context context;
   std::unique_ptr<Rig> rig;

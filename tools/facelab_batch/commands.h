@@ -19,6 +19,7 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions& glo
 int run_plugins(const std::vector<std::string>& args, const GlobalOptions& global);
 int run_synth(const std::vector<std::string>& args, const GlobalOptions& global);
 int run_render(const std::vector<std::string>& args, const GlobalOptions& global);
+int run_solve(const std::vector<std::string>& args, const GlobalOptions& global);
 
 // Exit codes, documented in --help: farm wrappers branch on them.
 constexpr int kExitOk = 0;

@@ -45,6 +45,8 @@ std::vector<double> known_identity(const ActorSpec& spec) {
   return solved->identity;
 }
 
+}  // namespace
+
 LandmarkCorrespondence choose_correspondence(const Rig& rig, const LandmarkDetectorInfo& detector,
                                              const std::string& model_id,
                                              const std::optional<fs::path>& embedding_file) {
@@ -74,7 +76,6 @@ LandmarkCorrespondence choose_correspondence(const Rig& rig, const LandmarkDetec
       .file(rig.source.string());
 }
 
-// The actor's landmarks on each frame of the file; a frame where it has no face gets an empty observation.
 std::vector<LandmarkObservation> observations_of(const LandmarkFile& landmarks, const std::string& actor) {
   std::vector<LandmarkObservation> observations;
   for (const LandmarkFrame& frame : landmarks.frames) {
@@ -91,6 +92,8 @@ std::vector<LandmarkObservation> observations_of(const LandmarkFile& landmarks, 
   }
   return observations;
 }
+
+namespace {
 
 SolvedFrame solved_frame(const LandmarkFrameInit& init) {
   SolvedFrame frame;

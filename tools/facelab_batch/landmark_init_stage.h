@@ -11,8 +11,11 @@
 #include "facelab/landmarks_file.h"
 #include "facelab/shot.h"
 
+#include "facelab/landmark_init.h"
+
 namespace facelab {
 struct LandmarkDetectorInfo;
+struct Rig;
 }
 
 namespace facelab::cli {
@@ -21,6 +24,16 @@ struct InitSummary {
   int ok = 0, no_face = 0, failed = 0;  // (actor, frame) pairs
   double mean_error_px = 0;             // over the ok pairs, of each frame's RMS landmark error
 };
+
+// Where a detector's points sit on the rig: `embedding` when given, else the embedding `rig calibrate-landmarks`
+// cached for (rig, plugin, model), else, for ibug68, the rig's ibug68 vertices with the jaw as contour slots;
+// Error(kValidation) naming the rig and the calibrating command when none applies.
+LandmarkCorrespondence choose_correspondence(const Rig& rig, const LandmarkDetectorInfo& detector,
+                                             const std::string& model_id,
+                                             const std::optional<std::filesystem::path>& embedding);
+
+// The actor's landmarks on each frame of the file; a frame where it has no face gets an empty observation.
+std::vector<LandmarkObservation> observations_of(const LandmarkFile& landmarks, const std::string& actor);
 
 class LandmarkInitStage {
  public:

@@ -25,6 +25,8 @@ commands:
   plugins            list the plugins found on the search path and any refused, with the reason
   synth --rig RIG --out DIR
                      render a synthetic shot with ground truth: shot.json, EXR plates, gt.json
+  solve SHOT --out DIR
+                     the photometric solve of every actor: solution.json, albedo, checkpoints
   render SHOT --solution FILE --out DIR
                      review renders: shaded and wireframe overlays (PNG/JPEG), multi-layer EXR
 
@@ -88,6 +90,7 @@ int main(int argc, char** argv) {
     if (command == "plugins") return cli::run_plugins(sub, global);
     if (command == "synth") return cli::run_synth(sub, global);
     if (command == "render") return cli::run_render(sub, global);
+    if (command == "solve") return cli::run_solve(sub, global);
     throw Error(ErrorKind::kUsage, "unknown command '" + command + "' (see facelab_batch --help)");
   } catch (const Error& e) {
     log::error(e.what());

@@ -30,10 +30,11 @@ class DeviceRig {
   void evaluate(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera);
 
   // Rasterises the last evaluation and takes up to `max_samples` of the sample region's covered pixels on a
-  // regular grid (every k-th pixel in x and y). `excluded`, when given, is a plate-sized mask (width × height,
-  // 1 = excluded: another actor in front, a matte) whose pixels give no sample.
+  // regular grid (every k-th pixel in x and y). `occluder_depth`, when given, is camera-sized (width × height):
+  // the camera-space depth of whatever else is in front (another actor; 0 for a matte's holdout, +inf where
+  // nothing is), and a pixel where it is nearer than this rig gives no sample.
   SurfaceSamples draw_samples(const Intrinsics& camera, int max_samples,
-                              const std::vector<std::uint8_t>* excluded = nullptr);
+                              const std::vector<float>* occluder_depth = nullptr);
   // The region of the plate the last evaluation's sample region covers, grown by `margin` pixels.
   PixelRegion sample_window(const Intrinsics& camera, int margin) const;
 

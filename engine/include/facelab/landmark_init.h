@@ -148,6 +148,18 @@ class LandmarkInitializer {
   // on the outline counts as seen.
   std::vector<std::uint8_t> visible(const Pose& pose, const std::vector<double>& weights) const;
 
+  // Each landmark as a linear function of the weights and identity in rig space, with its contour slot and yaw
+  // blend resolved at (pose, weights): X = neutral + Σ_m identity[3m..] α_m + Σ_e expressions[3e..] w_e; and
+  // whether the camera sees it. What the solve's landmark term differentiates (the slots stay frozen within one
+  // linearisation).
+  struct PointModel {
+    Vec3 neutral{0, 0, 0};
+    std::vector<double> identity;     // modes × 3
+    std::vector<double> expressions;  // expressions × 3
+    bool visible = false;
+  };
+  std::vector<PointModel> point_models(const Pose& pose, const std::vector<double>& weights) const;
+
   // For derivative checks: the residuals a keyframe solve of `frame` evaluates at (estimate, identity),
   // with the points and contour slots chosen at `estimate`, without the robust loss, and their Jacobian
   // (row-major; columns: pose 6, then the weights, then the identity modes).

@@ -54,11 +54,16 @@ struct SurfaceSamples {
   int count() const { return static_cast<int>(triangles.size()); }
 };
 
-// The plate's pixels that samples may read: a window of the (pyramid level's) plate in linear RGB.
+// The plate's pixels that samples may read: a window of the (pyramid level's) plate, held as the coefficients of
+// its interpolating cubic B-spline (kernels/shared/linearize.h samples it), so that the interpolant passes
+// through every pixel's value at its centre.
 struct PlateWindow {
   int x0 = 0, y0 = 0;
-  Image pixels;
+  Image pixels;  // B-spline coefficients, linear RGB; NaN where the plate is (a NaN pixel spoils only its support)
 };
+
+// The window `region` of `plate` (clipped to it), prefiltered into B-spline coefficients (mirror boundaries).
+PlateWindow make_plate_window(const Image& plate, const PixelRegion& region);
 
 // JᵀWJ (full symmetric, columns × columns, row-major), JᵀWr and the cost λΣρ(r) of one term on one frame.
 struct NormalEquations {
@@ -100,7 +105,8 @@ struct TwinFrameInputs {
   ShLight light{};
 };
 
-// Per vertex: the albedo gradient of the term, Σ λw r ∂r/∂a (3), and its Gauss-Newton diagonal (3).
+// Per vertex: the albedo gradient of the term, Σ λw r ∂r/∂a (3), and a diagonal majorizer of its Gauss-Newton
+// matrix (3): the row sums, Σ_s w_v λw (∂r/∂a)², so that a −= g/h is a descent step (kernels/linearize.cl).
 using AlbedoGradient = std::vector<float>;  // 6 per vertex
 
 // A device loss term's kernels on one device, built per column count (kernels/linearize.cl). Samples and the
@@ -113,6 +119,10 @@ class DeviceTermKernel {
   // `triangles` and `vertex_count`: the rig's, for the albedo gather lists (vertex → samples).
   void set_samples(const SurfaceSamples& samples, const std::vector<std::int32_t>& triangles, int vertex_count);
   void set_plate(const PlateWindow& plate);
+
+  // The term's λ is multiplied by `scale` on the device (the solve normalises the photometric term per
+  // residual count, so that its weight means the same at every pyramid level and resolution).
+  void set_weight_scale(double scale) { weight_scale_ = scale; }
 
   NormalEquations linearize(const DeviceFrameInputs& frame, const ColumnTable& columns);
   NormalEquations cost(const DeviceFrameInputs& frame);  // cost and residual count only
@@ -147,6 +157,7 @@ class DeviceTermKernel {
   SurfaceSamples samples_;
   std::array<int, 4> window_{};
   int vertex_count_ = 0;
+  double weight_scale_ = 1.0;
   double last_kernel_ms_ = 0;
 };
 

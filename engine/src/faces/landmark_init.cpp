@@ -613,6 +613,21 @@ std::vector<std::array<double, 2>> LandmarkInitializer::project(const Pose& pose
   return pixels;
 }
 
+std::vector<LandmarkInitializer::PointModel> LandmarkInitializer::point_models(const Pose& pose,
+                                                                               const std::vector<double>& weights) const {
+  std::vector<PointModel> out;
+  for (const Placement& placement : state_->placed(pose, weights)) {
+    const auto& basis = placement.by_rule();
+    PointModel p;
+    p.neutral = basis.neutral;
+    p.identity = basis.identity;
+    p.expressions = basis.expressions;
+    p.visible = placement.seen_by_rule();
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
 std::vector<std::uint8_t> LandmarkInitializer::visible(const Pose& pose, const std::vector<double>& weights) const {
   std::vector<std::uint8_t> seen;
   for (const Placement& placement : state_->placed(pose, weights)) seen.push_back(placement.seen_by_rule());

@@ -81,15 +81,15 @@ PixelRegion DeviceRig::sample_window(const Intrinsics& camera, int margin) const
 }
 
 SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples,
-                                       const std::vector<std::uint8_t>* excluded) {
+                                       const std::vector<float>* occluder_depth) {
   SurfaceSamples samples;
   const PixelRegion region = sample_window(camera, 1);
   if (region.pixel_count() <= 0) return samples;
   rasteriser_.rasterise(evaluator_.camera_positions(), triangles_, opaque_ids_, static_cast<int>(opaque_.size()),
                         camera, region);
   visibility_ = rasteriser_.read();
-  if (excluded && excluded->size() != std::size_t(camera.width) * camera.height)
-    throw Error(ErrorKind::kUsage, "the exclusion mask is not " + std::to_string(camera.width) + "×" +
+  if (occluder_depth && occluder_depth->size() != std::size_t(camera.width) * camera.height)
+    throw Error(ErrorKind::kUsage, "the occluder depth is not " + std::to_string(camera.width) + "×" +
                                        std::to_string(camera.height));
   long covered = 0;
   for (std::int32_t t : visibility_.triangle) covered += t >= 0 && sampleable_[t];
@@ -100,7 +100,7 @@ SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples
       const long i = long(y - region.y0) * region.width() + (x - region.x0);
       const std::int32_t t = visibility_.triangle[i];
       if (t < 0 || !sampleable_[t]) continue;
-      if (excluded && (*excluded)[std::size_t(y) * camera.width + x]) continue;
+      if (occluder_depth && (*occluder_depth)[std::size_t(y) * camera.width + x] < visibility_.depth[i]) continue;
       samples.triangles.push_back(t);
       samples.barycentrics.push_back(visibility_.barycentrics[2 * i]);
       samples.barycentrics.push_back(visibility_.barycentrics[2 * i + 1]);

@@ -36,7 +36,56 @@ std::string with_loss_function(const std::string& kernel, const std::string& los
   return kernel.substr(0, at) + loss + kernel.substr(at + std::string(kMarker).size());
 }
 
+// In place along `count` values `stride` apart: the cubic B-spline prefilter (one pole z = √3 − 2, gain 6,
+// mirror-symmetric boundaries; Unser 1999).
+void prefilter_line(float* v, int count, int stride) {
+  if (count < 2) return;
+  const double z = std::sqrt(3.0) - 2.0;
+  std::vector<double> c(count);
+  for (int k = 0; k < count; ++k) c[k] = 6.0 * v[std::size_t(k) * stride];
+  // Causal initial value: Σ z^k c[k] over the horizon where z^k is negligible.
+  const int horizon = std::min(count, 24);
+  double sum = 0, zk = 1;
+  for (int k = 0; k < horizon; ++k, zk *= z) sum += zk * c[k];
+  c[0] = sum;
+  for (int k = 1; k < count; ++k) c[k] += z * c[k - 1];
+  c[count - 1] = (z / (z * z - 1.0)) * (c[count - 1] + z * c[count - 2]);
+  for (int k = count - 2; k >= 0; --k) c[k] = z * (c[k + 1] - c[k]);
+  for (int k = 0; k < count; ++k) v[std::size_t(k) * stride] = static_cast<float>(c[k]);
+}
+
 }  // namespace
+
+PlateWindow make_plate_window(const Image& plate, const PixelRegion& region) {
+  PlateWindow w;
+  const int x0 = std::clamp(region.x0, 0, plate.width), x1 = std::clamp(region.x1, 0, plate.width);
+  const int y0 = std::clamp(region.y0, 0, plate.height), y1 = std::clamp(region.y1, 0, plate.height);
+  w.x0 = x0;
+  w.y0 = y0;
+  w.pixels.width = std::max(1, x1 - x0);
+  w.pixels.height = std::max(1, y1 - y0);
+  w.pixels.rgb.assign(std::size_t(w.pixels.width) * w.pixels.height * 3, 0.0f);
+  std::vector<std::uint8_t> missing(std::size_t(w.pixels.width) * w.pixels.height, 0);
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const std::size_t i = std::size_t(y - y0) * w.pixels.width + (x - x0);
+      const float* p = plate.pixel(x, y);
+      for (int c = 0; c < 3; ++c) {
+        if (std::isfinite(p[c])) w.pixels.rgb[3 * i + c] = p[c];
+        else missing[i] = 1;
+      }
+    }
+  // NaN would spread along every row and column it is filtered with: filter with 0 there, then mark it again.
+  const int width = w.pixels.width, height = w.pixels.height;
+  for (int y = 0; y < height; ++y)
+    for (int c = 0; c < 3; ++c) prefilter_line(w.pixels.rgb.data() + 3 * std::size_t(y) * width + c, width, 3);
+  for (int x = 0; x < width; ++x)
+    for (int c = 0; c < 3; ++c) prefilter_line(w.pixels.rgb.data() + 3 * std::size_t(x) + c, height, 3 * width);
+  for (std::size_t i = 0; i < missing.size(); ++i)
+    if (missing[i])
+      for (int c = 0; c < 3; ++c) w.pixels.rgb[3 * i + c] = std::numeric_limits<float>::quiet_NaN();
+  return w;
+}
 
 int FrameColumns::count() const {
   return (pose ? 6 : 0) + (weights ? expression_count : 0) + (light ? 27 : 0) + (identity ? identity_modes : 0);
@@ -286,7 +335,7 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   kernel.setArg(arg++, cl_int4{{window_[0], window_[1], window_[2], window_[3]}});
   kernel.setArg(arg++, static_cast<int>(robust.kind));
   kernel.setArg(arg++, static_cast<float>(robust.scale));
-  kernel.setArg(arg++, static_cast<float>(term_.weight()));
+  kernel.setArg(arg++, static_cast<float>(term_.weight() * weight_scale_));
   kernel.setArg(arg++, partial_hessian_);
   kernel.setArg(arg++, partial_gradient_);
   kernel.setArg(arg++, partial_cost_);
@@ -355,7 +404,7 @@ NormalEquations DeviceTermKernel::cost(const DeviceFrameInputs& frame) {
   cost_kernel_.setArg(arg++, cl_int4{{window_[0], window_[1], window_[2], window_[3]}});
   cost_kernel_.setArg(arg++, static_cast<int>(robust.kind));
   cost_kernel_.setArg(arg++, static_cast<float>(robust.scale));
-  cost_kernel_.setArg(arg++, static_cast<float>(term_.weight()));
+  cost_kernel_.setArg(arg++, static_cast<float>(term_.weight() * weight_scale_));
   cost_kernel_.setArg(arg++, partial_cost_);
   cl::Event event;
   compute::check(queue.enqueueNDRangeKernel(cost_kernel_, cl::NullRange, cl::NDRange(std::size_t(groups) * group_size_),
@@ -478,7 +527,7 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
           for (int c = 0; c < 3; ++c) {
             (*albedo_gradient)[6 * v[k] + c] += static_cast<float>(w[k] * weight * r[m] * d.d_albedo[m][c]);
             (*albedo_gradient)[6 * v[k] + 3 + c] +=
-                static_cast<float>(w[k] * w[k] * weight * d.d_albedo[m][c] * d.d_albedo[m][c]);
+                static_cast<float>(w[k] * weight * d.d_albedo[m][c] * d.d_albedo[m][c]);
           }
     }
   }

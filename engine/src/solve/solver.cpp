@@ -1,0 +1,1027 @@
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <unordered_map>
+
+#include "facelab/device_rig.h"
+#include "facelab/error.h"
+#include "facelab/gradient_check.h"
+#include "facelab/linearize.h"
+#include "facelab/log.h"
+#include "facelab/loss_term.h"
+#include "facelab/plugin/loss.h"
+#include "facelab/solve.h"
+
+namespace facelab {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The plate at pyramid level l: 2×2 box averages, level by level (DESIGN.md §4: size ⌈W/2ˡ⌉ × ⌈H/2ˡ⌉, a
+// missing last column or row repeats the edge).
+Image downsample(const Image& in) {
+  Image out;
+  out.width = (in.width + 1) / 2;
+  out.height = (in.height + 1) / 2;
+  out.rgb.assign(std::size_t(out.width) * out.height * 3, 0.0f);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float sum = 0;
+        for (int dy = 0; dy < 2; ++dy)
+          for (int dx = 0; dx < 2; ++dx)
+            sum += in.pixel(std::min(2 * x + dx, in.width - 1), std::min(2 * y + dy, in.height - 1))[c];
+        out.pixel(x, y)[c] = 0.25f * sum;
+      }
+  return out;
+}
+
+std::vector<float> downsample_depth(const std::vector<float>& in, int width, int height) {
+  const int w = (width + 1) / 2, h = (height + 1) / 2;
+  std::vector<float> out(std::size_t(w) * h, std::numeric_limits<float>::infinity());
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      float& o = out[std::size_t(y / 2) * w + x / 2];
+      o = std::min(o, in[std::size_t(y) * width + x]);
+    }
+  return out;
+}
+
+// One frame of a problem: where its blocks sit in the columns, and what is frozen for one linearisation.
+struct FrameSlot {
+  int index = 0;  // into the state's frames
+  int pose = -1, weights = -1, light = -1;  // first column of each block, −1: frozen
+  SurfaceSamples samples;
+  PlateWindow window;
+  double weight_scale = 1;
+  std::vector<LandmarkInitializer::PointModel> points;
+};
+
+struct Problem {
+  std::vector<FrameSlot> frames;
+  std::vector<int> context;  // frozen neighbours (state indices) that host terms may read
+  StageBlocks blocks;
+  bool shared_light = true;  // the light block is the actor's shared light (else one per frame)
+  bool temporal = false;     // host terms include `temporal`
+  int level = 0;
+  Intrinsics camera;
+  int shared_light_column = -1, identity_column = -1, columns = 0;
+};
+
+struct Linearization {
+  Eigen::MatrixXd hessian;
+  Eigen::VectorXd gradient;
+  double cost = 0;
+  std::vector<float> albedo;  // 6 per vertex, summed over the frames
+};
+
+}  // namespace
+
+StageBlocks StageBlocks::parse(const json::Value& names, const std::string& file, const std::string& key) {
+  if (!names.is_array()) throw Error(ErrorKind::kFormat, "expected an array of block names").file(file).key(key);
+  StageBlocks b;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string name = names[i].is_string() ? names[i].get<std::string>() : "";
+    if (name == "pose") b.pose = true;
+    else if (name == "weights") b.weights = true;
+    else if (name == "light") b.light = true;
+    else if (name == "albedo") b.albedo = true;
+    else if (name == "identity") b.identity = true;
+    else
+      throw Error(ErrorKind::kFormat, "expected pose, weights, light, albedo or identity")
+          .file(file).key(key + "[" + std::to_string(i) + "]");
+  }
+  return b;
+}
+
+std::string StageBlocks::text() const {
+  std::string t;
+  for (auto [on, name] : {std::pair{light, "light"}, {pose, "pose"}, {weights, "weights"}, {albedo, "albedo"},
+                          {identity, "identity"}})
+    if (on) t += (t.empty() ? "" : "+") + std::string(name);
+  return t.empty() ? "nothing" : t;
+}
+
+SolvePolicy SolvePolicy::defaults() {
+  SolvePolicy p;
+  auto stage = [](const char* name, StageBlocks b, int iterations, std::vector<int> levels) {
+    SolveStage s;
+    s.name = name;
+    s.blocks = b;
+    s.iterations = iterations;
+    s.levels = std::move(levels);
+    return s;
+  };
+  StageBlocks light, light_pose, light_pose_weights, all;
+  light.light = true;
+  light_pose = light;
+  light_pose.pose = true;
+  light_pose_weights = light_pose;
+  light_pose_weights.weights = true;
+  all = light_pose_weights;
+  all.albedo = all.identity = true;
+  p.stages = {stage("light", light, 3, {1}), stage("light+pose", light_pose, 4, {2, 1}),
+              stage("light+pose+weights", light_pose_weights, 6, {2, 1, 0}),
+              stage("all", all, 8, {1, 0})};
+  StageBlocks tracking = light_pose_weights;
+  p.tracking = stage("tracking", tracking, 6, {1, 0});
+  // Constants chosen on synthetic shots (640×480, tests/solve): the photometric weight is per 1000 residuals,
+  // the landmarks' per point in units of sigma_px, so the image decides once it is close.
+  p.terms = json::Value::parse(R"({
+    "photometric": {"weight": 1.0, "robust": {"kind": "huber", "scale": 0.05}},
+    "landmarks": {"weight": 0.0005, "sigma_px": 3.0, "min_confidence": 0.3, "robust": {"kind": "huber", "scale": 2.0}},
+    "sparsity": {"weight": 0.002, "epsilon": 0.02},
+    "priors": {"identity": 0.002, "light": 0.001, "light_change": 0.05},
+    "temporal": {"pose": 2.0, "weights": 0.2}
+  })");
+  return p;
+}
+
+SolvePolicy SolvePolicy::parse(const json::Value& solve, const std::string& file) {
+  SolvePolicy p = defaults();
+  if (solve.is_null()) return p;
+  const json::Object o(solve, file, "solve");
+  o.warn_unknown({"keyframes", "max_samples", "stages", "tracking", "per_frame_light", "window",
+                  "window_iterations", "albedo", "check_gradients", "terms", "checkpoint_every"});
+  p.keyframes = o.get_or<int>("keyframes", p.keyframes);
+  p.max_samples = o.get_or<int>("max_samples", p.max_samples);
+  if (p.keyframes < 1) throw o.error("keyframes", "must be at least 1");
+  if (p.max_samples < 100) throw o.error("max_samples", "must be at least 100");
+  const auto parse_stage = [&](const json::Object& s, SolveStage fallback) {
+    s.warn_unknown({"name", "blocks", "iterations", "levels"});
+    fallback.name = s.get_or<std::string>("name", fallback.name);
+    if (s.has("blocks")) fallback.blocks = StageBlocks::parse(s.raw("blocks"), file, s.key_path("blocks"));
+    fallback.iterations = s.get_or<int>("iterations", fallback.iterations);
+    fallback.levels = s.get_or<std::vector<int>>("levels", fallback.levels);
+    if (fallback.iterations < 0) throw s.error("iterations", "must not be negative");
+    for (int l : fallback.levels)
+      if (l < 0 || l > 6) throw s.error("levels", "pyramid levels are 0 (full size) to 6");
+    return fallback;
+  };
+  if (o.has("stages")) {
+    p.stages.clear();
+    for (const json::Object& s : o.objects("stages")) p.stages.push_back(parse_stage(s, SolveStage{}));
+  }
+  if (auto t = o.optional_object("tracking")) p.tracking = parse_stage(*t, p.tracking);
+  p.per_frame_light = o.get_or<bool>("per_frame_light", p.per_frame_light);
+  p.window = o.get_or<int>("window", p.window);
+  p.window_iterations = o.get_or<int>("window_iterations", p.window_iterations);
+  if (p.window == 1 || p.window < 0) throw o.error("window", "0 (no windows) or at least 2 frames");
+  if (auto a = o.optional_object("albedo")) {
+    a->warn_unknown({"update", "smoothness", "symmetry", "adam_rate"});
+    p.albedo_update = a->get_or<std::string>("update", p.albedo_update);
+    if (p.albedo_update != "closed_form" && p.albedo_update != "adam")
+      throw a->error("update", "expected closed_form or adam");
+    p.albedo_smoothness = a->get_or<double>("smoothness", p.albedo_smoothness);
+    p.albedo_symmetry = a->get_or<double>("symmetry", p.albedo_symmetry);
+    p.adam_rate = a->get_or<double>("adam_rate", p.adam_rate);
+  }
+  p.check_gradients = o.get_or<bool>("check_gradients", p.check_gradients);
+  p.checkpoint_every = o.get_or<int>("checkpoint_every", p.checkpoint_every);
+  if (o.has("terms")) {
+    const json::Value& terms = o.raw("terms");
+    if (!terms.is_object()) throw o.error("terms", "expected an object of terms by plugin name");
+    for (auto it = terms.begin(); it != terms.end(); ++it) {
+      if (it.value().is_null()) {
+        p.terms.erase(it.key());
+        continue;
+      }
+      if (!it.value().is_object()) throw o.error("terms", "term '" + it.key() + "' needs an object (or null to drop it)");
+      if (!p.terms.contains(it.key())) p.terms[it.key()] = json::Value::object();
+      for (auto kv = it.value().begin(); kv != it.value().end(); ++kv) p.terms[it.key()][kv.key()] = kv.value();
+    }
+  }
+  return p;
+}
+
+struct ActorSolver::Impl {
+  Impl(compute::Context& c, const PluginHost& plugins, const SolvePolicy& p, ActorInputs i)
+      : context(c), policy(p), in(std::move(i)), rig(*in.rig), modes(rig.identity_solver_modes > 0 ? rig.identity_solver_modes : rig.identity_count()),
+        coupling(WeightCoupling::of(rig.expression_names)), device(c, rig, modes) {
+    for (auto it = policy.terms.begin(); it != policy.terms.end(); ++it) {
+      auto term = std::make_unique<LossTerm>(plugins, it.key(), it.value(), "", "solve.terms." + it.key());
+      if (term->device()) {
+        kernels.push_back(std::make_unique<DeviceTermKernel>(context, *term));
+        device_terms.push_back(std::move(term));
+      } else {
+        host_terms.push_back(std::move(term));
+      }
+    }
+    if (device_terms.empty()) log::warning("solve: the policy has no device (image) term; only sparse terms fit");
+    build_albedo_neighbourhoods();
+    for (const char* name : {"photometric"})
+      if (plugins_have(plugins, name)) {
+        rms_term = std::make_unique<LossTerm>(plugins, name, json::Value::object());
+        rms_kernel = std::make_unique<DeviceTermKernel>(context, *rms_term);
+      }
+  }
+
+  static bool plugins_have(const PluginHost& plugins, const std::string& name) {
+    for (const auto& t : plugins.loss_terms())
+      if (t.name == name) return true;
+    return false;
+  }
+
+  // Face-region vertices, their mesh neighbours and their mirror (−x, y, z) vertex, for the albedo priors.
+  void build_albedo_neighbourhoods() {
+    const RigRegion& face = rig.region("face");
+    std::vector<std::uint8_t> in_face(rig.vertex_count, 0);
+    for (int t = rig.first_triangle[face.first_face]; t < rig.first_triangle[face.last_face + 1]; ++t)
+      for (int k = 0; k < 3; ++k) in_face[rig.triangles[3 * t + k]] = 1;
+    neighbours.assign(rig.vertex_count, {});
+    for (int t = rig.first_triangle[face.first_face]; t < rig.first_triangle[face.last_face + 1]; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const int a = rig.triangles[3 * t + k], b = rig.triangles[3 * t + (k + 1) % 3];
+        neighbours[a].push_back(b);
+        neighbours[b].push_back(a);
+      }
+    for (auto& n : neighbours) {
+      std::sort(n.begin(), n.end());
+      n.erase(std::unique(n.begin(), n.end()), n.end());
+    }
+    // Mirror by a spatial hash of 0.5 rig units.
+    const double cell = 0.5;
+    auto key = [cell](double x, double y, double z) {
+      const long i = long(std::floor(x / cell)), j = long(std::floor(y / cell)), k = long(std::floor(z / cell));
+      return (i * 73856093) ^ (j * 19349663) ^ (k * 83492791);
+    };
+    std::unordered_map<long, std::vector<int>> grid;
+    for (int v = 0; v < rig.vertex_count; ++v)
+      if (in_face[v]) {
+        face_vertices.push_back(v);
+        grid[key(rig.neutral[3 * v], rig.neutral[3 * v + 1], rig.neutral[3 * v + 2])].push_back(v);
+      }
+    mirror.assign(rig.vertex_count, -1);
+    for (int v : face_vertices) {
+      const double x = -rig.neutral[3 * v], y = rig.neutral[3 * v + 1], z = rig.neutral[3 * v + 2];
+      double best = 0.25 * cell * cell;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            auto it = grid.find(key(x + dx * cell, y + dy * cell, z + dz * cell));
+            if (it == grid.end()) continue;
+            for (int u : it->second) {
+              const double ex = rig.neutral[3 * u] - x, ey = rig.neutral[3 * u + 1] - y, ez = rig.neutral[3 * u + 2] - z;
+              const double d = ex * ex + ey * ey + ez * ez;
+              if (d < best) {
+                best = d;
+                mirror[v] = u;
+              }
+            }
+          }
+    }
+  }
+
+  const Image& plate_level(int frame, int level) {
+    const auto key = std::make_pair(frame, level);
+    if (auto it = plates.find(key); it != plates.end()) return it->second;
+    if (plates.size() > 24) plates.clear();
+    Image image = level == 0 ? in.plate(frame) : downsample(plate_level(frame, level - 1));
+    if (image.width != in.camera.pyramid_level(level).width || image.height != in.camera.pyramid_level(level).height)
+      throw Error(ErrorKind::kValidation, "the plate is " + std::to_string(image.width) + "×" +
+                                              std::to_string(image.height) + "; the camera is " +
+                                              std::to_string(in.camera.width) + "×" + std::to_string(in.camera.height))
+          .frame(frame);
+    return plates.emplace(key, std::move(image)).first->second;
+  }
+
+  std::vector<float> occluders_at(int frame, int level) {
+    std::vector<float> depth = in.occluders(frame);
+    int w = in.camera.width, h = in.camera.height;
+    for (int l = 0; l < level; ++l) {
+      depth = downsample_depth(depth, w, h);
+      w = (w + 1) / 2;
+      h = (h + 1) / 2;
+    }
+    return depth;
+  }
+
+  RigCoefficients coefficients(const ActorState& state, int index) const {
+    RigCoefficients c;
+    c.expressions.assign(state.frames[index].weights.begin(), state.frames[index].weights.end());
+    c.identity.assign(state.identity.begin(), state.identity.end());
+    return c;
+  }
+
+  const ShLight& light_of(const Problem& p, const ActorState& state, int index) const {
+    return p.shared_light ? state.light : state.frames[index].light;
+  }
+
+  Problem make_problem(const std::vector<int>& indices, const StageBlocks& blocks, bool shared_light, int level,
+                       bool temporal, std::vector<int> context = {}) const {
+    Problem p;
+    p.blocks = blocks;
+    p.shared_light = shared_light;
+    p.level = level;
+    p.temporal = temporal;
+    p.camera = in.camera.pyramid_level(level);
+    p.context = std::move(context);
+    int column = 0;
+    const int expressions = rig.expression_count();
+    for (int index : indices) {
+      FrameSlot slot;
+      slot.index = index;
+      if (blocks.pose) slot.pose = column, column += 6;
+      if (blocks.weights) slot.weights = column, column += expressions;
+      if (blocks.light && !shared_light) slot.light = column, column += 27;
+      p.frames.push_back(std::move(slot));
+    }
+    if (blocks.light && shared_light) p.shared_light_column = column, column += 27;
+    if (blocks.identity && in.solve_identity) p.identity_column = column, column += modes;
+    p.columns = column;
+    return p;
+  }
+
+  std::vector<double> gather(const Problem& p, const ActorState& state) const {
+    std::vector<double> x(p.columns);
+    for (const FrameSlot& s : p.frames) {
+      const ActorFrame& f = state.frames[s.index];
+      if (s.pose >= 0)
+        for (int k = 0; k < 3; ++k) x[s.pose + k] = f.pose.rotation[k], x[s.pose + 3 + k] = f.pose.translation[k];
+      if (s.weights >= 0) {
+        const std::vector<double> params = coupling.parameters(f.weights);
+        std::copy(params.begin(), params.end(), x.begin() + s.weights);
+      }
+      if (s.light >= 0)
+        for (int k = 0; k < 27; ++k) x[s.light + k] = f.light[k / 3][k % 3];
+    }
+    if (p.shared_light_column >= 0)
+      for (int k = 0; k < 27; ++k) x[p.shared_light_column + k] = state.light[k / 3][k % 3];
+    if (p.identity_column >= 0) std::copy(state.identity.begin(), state.identity.end(), x.begin() + p.identity_column);
+    return x;
+  }
+
+  void scatter(const Problem& p, const std::vector<double>& x, ActorState& state) const {
+    for (const FrameSlot& s : p.frames) {
+      ActorFrame& f = state.frames[s.index];
+      if (s.pose >= 0)
+        for (int k = 0; k < 3; ++k) f.pose.rotation[k] = x[s.pose + k], f.pose.translation[k] = x[s.pose + 3 + k];
+      if (s.weights >= 0)
+        f.weights = coupling.weights(std::vector<double>(x.begin() + s.weights, x.begin() + s.weights + rig.expression_count()));
+      if (s.light >= 0)
+        for (int k = 0; k < 27; ++k) f.light[k / 3][k % 3] = static_cast<float>(x[s.light + k]);
+    }
+    if (p.shared_light_column >= 0)
+      for (int k = 0; k < 27; ++k) state.light[k / 3][k % 3] = static_cast<float>(x[p.shared_light_column + k]);
+    if (p.identity_column >= 0)
+      std::copy(x.begin() + p.identity_column, x.begin() + p.identity_column + modes, state.identity.begin());
+  }
+
+  void bounds(const Problem& p, std::vector<double>& lo, std::vector<double>& hi) const {
+    lo.assign(p.columns, -kInf);
+    hi.assign(p.columns, kInf);
+    for (const FrameSlot& s : p.frames)
+      if (s.weights >= 0)
+        for (int j = 0; j < rig.expression_count(); ++j) lo[s.weights + j] = 0, hi[s.weights + j] = 1;
+  }
+
+  FrameColumns local_layout(const Problem& p, const FrameSlot& s) const {
+    FrameColumns c;
+    c.pose = s.pose >= 0;
+    c.weights = s.weights >= 0;
+    c.light = s.light >= 0 || p.shared_light_column >= 0;
+    c.identity = p.identity_column >= 0;
+    c.expression_count = rig.expression_count();
+    c.identity_modes = modes;
+    return c;
+  }
+
+  // Local kernel columns → the problem's columns.
+  std::vector<int> local_to_global(const Problem& p, const FrameSlot& s) const {
+    std::vector<int> map;
+    for (int k = 0; k < 6 && s.pose >= 0; ++k) map.push_back(s.pose + k);
+    for (int k = 0; k < rig.expression_count() && s.weights >= 0; ++k) map.push_back(s.weights + k);
+    const int light = s.light >= 0 ? s.light : p.shared_light_column;
+    for (int k = 0; k < 27 && light >= 0; ++k) map.push_back(light + k);
+    for (int k = 0; k < modes && p.identity_column >= 0; ++k) map.push_back(p.identity_column + k);
+    return map;
+  }
+
+  // Evaluates the rig for one slot (at the problem's level) and, when `draw`, freezes new samples for it.
+  void prepare_frame(Problem& p, FrameSlot& s, const ActorState& state, bool draw) {
+    const ActorFrame& f = state.frames[s.index];
+    const auto start = Clock::now();
+    device.evaluate(coefficients(state, s.index), f.pose, p.camera);
+    if (draw) {
+      std::vector<float> occluders;
+      if (in.occluders) occluders = occluders_at(f.frame, p.level);
+      s.samples = device.draw_samples(p.camera, policy.max_samples, in.occluders ? &occluders : nullptr);
+      s.window = make_plate_window(plate_level(f.frame, p.level), device.sample_window(p.camera, 8));
+      s.weight_scale = 1000.0 / std::max(1, 3 * s.samples.count());
+      if (in.landmarks && s.index < static_cast<int>(in.observations.size()))
+        s.points = in.landmarks->point_models(f.pose, f.weights);
+    }
+    timings.render_ms += ms_since(start);
+  }
+
+  void load_samples(DeviceTermKernel& kernel, const FrameSlot& s) {
+    kernel.set_samples(s.samples, rig.triangles, rig.vertex_count);
+    kernel.set_plate(s.window);
+    kernel.set_weight_scale(s.weight_scale);
+  }
+
+  // ---- host terms: the problem as plugin/loss.h shows it ----
+  struct HostView {
+    Impl* impl = nullptr;
+    const Problem* problem = nullptr;
+    const ActorState* state = nullptr;
+    std::vector<facelab_block> blocks;
+    std::vector<std::vector<double>> values;
+    std::vector<const char*> names;
+    std::vector<std::int32_t> mouth_close_of;
+    facelab_problem view{};
+  };
+
+  static int landmarks_service(void* context, int32_t frame, facelab_landmark_point* points, double* jacobian,
+                               uint32_t capacity) {
+    auto* hv = static_cast<HostView*>(context);
+    return hv->impl->landmark_points(*hv, frame, points, jacobian, capacity);
+  }
+
+  static int weights_service(void* context, int32_t frame, double* weights) {
+    auto* hv = static_cast<HostView*>(context);
+    for (const ActorFrame& f : hv->state->frames)
+      if (f.frame == frame) {
+        std::copy(f.weights.begin(), f.weights.end(), weights);
+        return FACELAB_OK;
+      }
+    return FACELAB_BAD_ARGUMENT;
+  }
+
+  void build_view(HostView& hv, const Problem& p, const ActorState& state) {
+    hv.impl = this;
+    hv.problem = &p;
+    hv.state = &state;
+    hv.blocks.clear();
+    hv.values.clear();
+    hv.values.reserve(4 * (p.frames.size() + p.context.size()) + 2);
+    auto add = [&](uint32_t kind, int frame, std::vector<double> values, int column) {
+      hv.values.push_back(std::move(values));
+      hv.blocks.push_back({kind, frame, static_cast<uint32_t>(hv.values.back().size()), column, nullptr});
+    };
+    std::vector<std::pair<int, const FrameSlot*>> frames;
+    for (const FrameSlot& s : p.frames) frames.push_back({s.index, &s});
+    for (int c : p.context) frames.push_back({c, nullptr});
+    std::sort(frames.begin(), frames.end(), [](auto& a, auto& b) { return a.first < b.first; });
+    for (auto [index, slot] : frames) {
+      const ActorFrame& f = state.frames[index];
+      std::vector<double> pose{f.pose.rotation[0], f.pose.rotation[1], f.pose.rotation[2],
+                               f.pose.translation[0], f.pose.translation[1], f.pose.translation[2]};
+      add(FACELAB_BLOCK_POSE, f.frame, pose, slot ? slot->pose : -1);
+      add(FACELAB_BLOCK_WEIGHTS, f.frame, coupling.parameters(f.weights), slot ? slot->weights : -1);
+      if (!p.shared_light) {
+        std::vector<double> light(27);
+        for (int k = 0; k < 27; ++k) light[k] = f.light[k / 3][k % 3];
+        add(FACELAB_BLOCK_LIGHT, f.frame, light, slot ? slot->light : -1);
+      }
+    }
+    std::vector<double> light(27);
+    for (int k = 0; k < 27; ++k) light[k] = state.light[k / 3][k % 3];
+    add(FACELAB_BLOCK_LIGHT, -1, light, p.shared_light_column);
+    add(FACELAB_BLOCK_IDENTITY, -1, state.identity, p.identity_column);
+    for (std::size_t i = 0; i < hv.blocks.size(); ++i) hv.blocks[i].values = hv.values[i].data();
+    hv.names.clear();
+    for (const auto& n : rig.expression_names) hv.names.push_back(n.c_str());
+    hv.mouth_close_of.assign(rig.expression_count(), -1);
+    if (coupling.mouth_close >= 0) hv.mouth_close_of[coupling.mouth_close] = coupling.jaw_open;
+    hv.view.struct_size = sizeof(facelab_problem);
+    hv.view.column_count = static_cast<uint32_t>(p.columns);
+    hv.view.block_count = static_cast<uint32_t>(hv.blocks.size());
+    hv.view.blocks = hv.blocks.data();
+    hv.view.expression_count = static_cast<uint32_t>(rig.expression_count());
+    hv.view.expressions = hv.names.data();
+    hv.view.mouth_close_of = hv.mouth_close_of.data();
+    hv.view.identity_modes = static_cast<uint32_t>(modes);
+    hv.view.identity_stddev = rig.identity_weight_stddev;
+    hv.view.context = &hv;
+    hv.view.landmarks = landmarks_service;
+    hv.view.weight_values = weights_service;
+  }
+
+  int landmark_points(HostView& hv, int frame, facelab_landmark_point* out, double* jacobian, uint32_t capacity) {
+    const Problem& p = *hv.problem;
+    const ActorState& state = *hv.state;
+    int index = -1;
+    const FrameSlot* slot = nullptr;
+    for (const FrameSlot& s : p.frames)
+      if (state.frames[s.index].frame == frame) index = s.index, slot = &s;
+    for (int c : p.context)
+      if (state.frames[c].frame == frame) index = c;
+    if (index < 0 || !in.landmarks || index >= static_cast<int>(in.observations.size())) return 0;
+    const ActorFrame& f = state.frames[index];
+    const LandmarkObservation& obs = in.observations[index];
+    if (obs.points.empty()) return 0;
+    std::vector<LandmarkInitializer::PointModel> computed;
+    const auto* models = slot && !slot->points.empty() ? &slot->points : nullptr;
+    if (!models) {
+      computed = in.landmarks->point_models(f.pose, f.weights);
+      models = &computed;
+    }
+    const int count = static_cast<int>(models->size());
+    if (static_cast<uint32_t>(count) > capacity) return FACELAB_TRUNCATED;
+    const Mat3 m = f.pose.matrix();
+    const Mat3 jl = left_jacobian_so3(f.pose.rotation);
+    const Intrinsics& camera = in.camera;  // landmarks are in full-resolution pixels
+    const std::vector<double> params = coupling.parameters(f.weights);
+    const bool iris_layout = obs.points.size() / 2 == 478;
+    for (int i = 0; i < count; ++i) {
+      const auto& model = (*models)[i];
+      Vec3 x = model.neutral;
+      for (int c = 0; c < 3; ++c) {
+        for (int k = 0; k < modes && k < static_cast<int>(state.identity.size()); ++k)
+          x[c] += model.identity[3 * k + c] * state.identity[k];
+        for (int e = 0; e < rig.expression_count(); ++e) x[c] += model.expressions[3 * e + c] * f.weights[e];
+      }
+      Vec3 xc = f.pose.translation;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) xc[r] += m[r][c] * x[c];
+      facelab_landmark_point& pt = out[i];
+      const auto uv = project(camera, xc);
+      pt.model[0] = uv[0];
+      pt.model[1] = uv[1];
+      pt.observed[0] = obs.points[2 * i];
+      pt.observed[1] = obs.points[2 * i + 1];
+      pt.confidence = std::isfinite(pt.observed[0]) && std::isfinite(pt.observed[1]) ? obs.confidence[i] : 0.0;
+      pt.visible = model.visible ? 1 : 0;
+      pt.group = iris_layout && i >= 468 ? 2 : 0;
+      if (!jacobian) continue;
+      double* row_u = jacobian + std::size_t(2 * i) * p.columns;
+      double* row_v = row_u + p.columns;
+      const auto jp = project_jacobian(camera, xc);
+      auto put = [&](int column, const Vec3& dx) {  // dx: ∂X_cam along the column
+        row_u[column] += jp[0][0] * dx[0] + jp[0][1] * dx[1] + jp[0][2] * dx[2];
+        row_v[column] += jp[1][0] * dx[0] + jp[1][1] * dx[1] + jp[1][2] * dx[2];
+      };
+      auto rotate = [&](const Vec3& d) {
+        Vec3 o{0, 0, 0};
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) o[r] += m[r][c] * d[c];
+        return o;
+      };
+      if (slot && slot->pose >= 0) {
+        const Vec3 q{xc[0] - f.pose.translation[0], xc[1] - f.pose.translation[1], xc[2] - f.pose.translation[2]};
+        for (int k = 0; k < 3; ++k) {
+          // −[q]× J_l e_k
+          const Vec3 a{jl[0][k], jl[1][k], jl[2][k]};
+          put(slot->pose + k, Vec3{-(q[1] * a[2] - q[2] * a[1]), -(q[2] * a[0] - q[0] * a[2]), -(q[0] * a[1] - q[1] * a[0])});
+          Vec3 e{0, 0, 0};
+          e[k] = 1;
+          put(slot->pose + 3 + k, e);
+        }
+      }
+      if (slot && slot->weights >= 0)
+        for (int j = 0; j < rig.expression_count(); ++j) {
+          Vec3 d{model.expressions[3 * j], model.expressions[3 * j + 1], model.expressions[3 * j + 2]};
+          if (j == coupling.jaw_open) {
+            const int mc = coupling.mouth_close;
+            for (int c = 0; c < 3; ++c) d[c] += params[mc] * model.expressions[3 * mc + c];
+          } else if (j == coupling.mouth_close) {
+            for (int c = 0; c < 3; ++c) d[c] *= params[coupling.jaw_open];
+          }
+          put(slot->weights + j, rotate(d));
+        }
+      if (slot && p.identity_column >= 0)
+        for (int k = 0; k < modes; ++k)
+          put(p.identity_column + k, rotate(Vec3{model.identity[3 * k], model.identity[3 * k + 1], model.identity[3 * k + 2]}));
+    }
+    return count;
+  }
+
+  bool host_term_used(const Problem& p, const LossTerm& t) const { return t.name() != "temporal" || p.temporal; }
+
+  // λΣρ(r) of the host terms, and with `lin` their JᵀWJ / JᵀWr (IRLS weights of each term's robust loss).
+  double host_cost(const Problem& p, const ActorState& state, Linearization* lin) {
+    HostView hv;
+    build_view(hv, p, state);
+    double cost = 0;
+    for (const auto& term : host_terms) {
+      if (!host_term_used(p, *term)) continue;
+      const int rows = term->residual_count(hv.view);
+      if (rows == 0) continue;
+      std::vector<double> r(rows), j(lin ? std::size_t(rows) * p.columns : 0, 0.0);
+      term->evaluate(hv.view, r.data(), lin ? j.data() : nullptr);
+      const RobustLoss& robust = term->robust();
+      for (int i = 0; i < rows; ++i) {
+        if (!std::isfinite(r[i])) continue;
+        const double a = std::fabs(r[i]), s = robust.scale;
+        double rho = 0.5 * r[i] * r[i], w = 1;
+        if (robust.kind == RobustLoss::Kind::kHuber && a > s) rho = s * (a - 0.5 * s), w = s / a;
+        if (robust.kind == RobustLoss::Kind::kCauchy)
+          rho = 0.5 * s * s * std::log1p(r[i] * r[i] / (s * s)), w = 1 / (1 + r[i] * r[i] / (s * s));
+        cost += term->weight() * rho;
+        if (!lin) continue;
+        const double lw = term->weight() * w;
+        const double* row = j.data() + std::size_t(i) * p.columns;
+        for (int a1 = 0; a1 < p.columns; ++a1) {
+          if (row[a1] == 0) continue;
+          lin->gradient[a1] += lw * row[a1] * r[i];
+          for (int b1 = 0; b1 < p.columns; ++b1)
+            if (row[b1] != 0) lin->hessian(a1, b1) += lw * row[a1] * row[b1];
+        }
+      }
+    }
+    return cost;
+  }
+
+  Linearization linearize(Problem& p, const ActorState& state, bool albedo) {
+    Linearization lin;
+    lin.hessian = Eigen::MatrixXd::Zero(p.columns, p.columns);
+    lin.gradient = Eigen::VectorXd::Zero(p.columns);
+    if (albedo) lin.albedo.assign(6 * std::size_t(rig.vertex_count), 0.0f);
+    for (FrameSlot& s : p.frames) {
+      prepare_frame(p, s, state, true);
+      const FrameColumns layout = local_layout(p, s);
+      const std::vector<int> map = local_to_global(p, s);
+      const ColumnTable table =
+          ColumnTable::build(layout, coupling, coupling.parameters(state.frames[s.index].weights));
+      for (std::size_t t = 0; t < kernels.size(); ++t) {
+        DeviceTermKernel& kernel = *kernels[t];
+        load_samples(kernel, s);
+        const auto start = Clock::now();
+        const NormalEquations eq =
+            kernel.linearize(device.inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index)), table);
+        timings.linearize_ms += kernel.last_kernel_ms();
+        timings.reduction_ms += ms_since(start) - kernel.last_kernel_ms();
+        ++timings.linearizations;
+        if (eq.residuals < 1.5 * s.samples.count() && s.samples.count() > 0)
+          log::warning("solve: frame ", state.frames[s.index].frame, ": ", device_terms[t]->name(), " used ",
+                       eq.residuals, " of ", 3 * s.samples.count(), " residuals (NaN plate pixels or off-plate samples)");
+        lin.cost += eq.cost;
+        for (int i = 0; i < eq.columns; ++i) {
+          lin.gradient[map[i]] += eq.gradient[i];
+          for (int j = 0; j < eq.columns; ++j) lin.hessian(map[i], map[j]) += eq.hessian[std::size_t(i) * eq.columns + j];
+        }
+        if (albedo) {
+          const AlbedoGradient g = kernel.albedo_gradient(rig.vertex_count);
+          for (std::size_t k = 0; k < g.size(); ++k) lin.albedo[k] += g[k];
+        }
+      }
+    }
+    lin.cost += host_cost(p, state, &lin);
+    return lin;
+  }
+
+  double cost(Problem& p, const ActorState& state) {
+    const auto start = Clock::now();
+    double total = 0;
+    for (FrameSlot& s : p.frames) {
+      prepare_frame(p, s, state, false);
+      for (auto& kernel : kernels) {
+        load_samples(*kernel, s);
+        total += kernel->cost(device.inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index))).cost;
+      }
+    }
+    total += host_cost(p, state, nullptr);
+    timings.cost_ms += ms_since(start);
+    ++timings.cost_evaluations;
+    return total;
+  }
+
+  void update_albedo(ActorState& state, const std::vector<float>& g) {
+    std::vector<float>& a = state.albedo;
+    if (policy.albedo_update == "adam") {
+      if (adam_m.size() != a.size()) adam_m.assign(a.size(), 0.0), adam_v.assign(a.size(), 0.0), adam_t = 0;
+      ++adam_t;
+      const double b1 = 0.9, b2 = 0.999;
+      for (int v : face_vertices)
+        for (int c = 0; c < 3; ++c) {
+          const std::size_t k = 3 * std::size_t(v) + c;
+          const double grad = g[6 * std::size_t(v) + c];
+          if (g[6 * std::size_t(v) + 3 + c] <= 0) continue;
+          adam_m[k] = b1 * adam_m[k] + (1 - b1) * grad;
+          adam_v[k] = b2 * adam_v[k] + (1 - b2) * grad * grad;
+          const double mh = adam_m[k] / (1 - std::pow(b1, adam_t)), vh = adam_v[k] / (1 - std::pow(b2, adam_t));
+          a[k] = static_cast<float>(a[k] - policy.adam_rate * mh / (std::sqrt(vh) + 1e-8));
+        }
+    } else {
+      for (int v : face_vertices)
+        for (int c = 0; c < 3; ++c) {
+          const double h = g[6 * std::size_t(v) + 3 + c];
+          if (h <= 0) continue;
+          a[3 * std::size_t(v) + c] = static_cast<float>(a[3 * std::size_t(v) + c] - g[6 * std::size_t(v) + c] / h);
+        }
+    }
+    // Priors: toward the neighbours' mean (smoothness) and the mirror vertex (left/right symmetry).
+    const std::vector<float> before = a;
+    for (int v : face_vertices)
+      for (int c = 0; c < 3; ++c) {
+        double mean = 0;
+        for (int u : neighbours[v]) mean += before[3 * std::size_t(u) + c];
+        double value = before[3 * std::size_t(v) + c];
+        if (!neighbours[v].empty()) value += policy.albedo_smoothness * (mean / neighbours[v].size() - value);
+        if (mirror[v] >= 0) value += policy.albedo_symmetry * (before[3 * std::size_t(mirror[v]) + c] - value);
+        a[3 * std::size_t(v) + c] = static_cast<float>(std::clamp(value, 0.0, 2.0));
+      }
+    device.set_albedo(a);
+  }
+
+  // Levenberg–Marquardt on the problem's columns: columns scaled to unit diagonal, Cholesky in double, the box
+  // by a projected active set, steps accepted on the cost at the frozen samples; an albedo update after each
+  // accepted step when the stage frees the albedo.
+  StageReport levenberg_marquardt(Problem& p, ActorState& state, int iterations, StageReport report) {
+    std::vector<double> lo, hi;
+    bounds(p, lo, hi);
+    double mu = 1.0;
+    for (int it = 0; it < iterations; ++it) {
+      Linearization lin = linearize(p, state, p.blocks.albedo);
+      if (report.iterations == 0 && it == 0) report.cost_before = lin.cost;
+      report.cost_after = lin.cost;
+      if (policy.check_gradients && it == 0) gradient_checks(p, state, report);
+      const std::vector<double> x = gather(p, state);
+      const auto start = Clock::now();
+      // Free columns: not held at a bound by a gradient that pushes outward.
+      std::vector<int> free;
+      for (int c = 0; c < p.columns; ++c) {
+        const bool at_lo = x[c] <= lo[c] + 1e-12 && lin.gradient[c] > 0;
+        const bool at_hi = x[c] >= hi[c] - 1e-12 && lin.gradient[c] < 0;
+        if (!at_lo && !at_hi) free.push_back(c);
+      }
+      const int n = static_cast<int>(free.size());
+      Eigen::MatrixXd h(n, n);
+      Eigen::VectorXd g(n), d(n);
+      for (int i = 0; i < n; ++i) {
+        d[i] = std::sqrt(std::max(lin.hessian(free[i], free[i]), 1e-12));
+        g[i] = lin.gradient[free[i]] / d[i];
+        for (int j = 0; j < n; ++j) h(i, j) = lin.hessian(free[i], free[j]) / (d[i] * d[j]);
+      }
+      bool accepted = false;
+      double trial_cost = lin.cost;
+      ActorState trial = state;
+      for (int attempt = 0; attempt < 8 && n > 0; ++attempt) {
+        Eigen::MatrixXd damped = h;
+        damped.diagonal().array() += mu;
+        const Eigen::LDLT<Eigen::MatrixXd> ldlt(damped);
+        const Eigen::VectorXd y = ldlt.solve(-g);
+        std::vector<double> xn = x;
+        for (int i = 0; i < n; ++i) xn[free[i]] = std::clamp(x[free[i]] + y[i] / d[i], lo[free[i]], hi[free[i]]);
+        trial = state;
+        scatter(p, xn, trial);
+        timings.step_ms += ms_since(start);
+        trial_cost = cost(p, trial);
+        if (std::isfinite(trial_cost) && trial_cost < lin.cost) {
+          accepted = true;
+          mu = std::max(mu / 3, 1e-7);
+          break;
+        }
+        mu *= 6;
+      }
+      report.iterations++;
+      log::debug("solve: LM level ", p.level, " iteration ", it, ": cost ", lin.cost, accepted ? " -> " : " (rejected) ",
+                 trial_cost, ", mu ", mu, ", ", n, " free of ", p.columns, " columns, ", p.frames.front().samples.count(),
+                 " samples on the first frame");
+      if (!accepted) break;
+      const bool small = lin.cost - trial_cost < 1e-5 * lin.cost;
+      state.frames.swap(trial.frames);
+      state.light = trial.light;
+      state.identity = trial.identity;
+      report.cost_after = trial_cost;
+      if (p.blocks.albedo && in.solve_albedo) update_albedo(state, lin.albedo);
+      if (small && !p.blocks.albedo) break;
+    }
+    return report;
+  }
+
+  void gradient_checks(Problem& p, const ActorState& state, StageReport& report) {
+    const FrameSlot& s = p.frames.front();
+    const ActorFrame& f = state.frames[s.index];
+    FrameParameters at{f.pose, coupling.parameters(f.weights), state.identity, light_of(p, state, s.index)};
+    for (const auto& term : device_terms) {
+      for (const BlockGradientCheck& c :
+           check_device_term_gradient(*term, rig, modes, s.samples, s.window, state.albedo, at, local_layout(p, s), p.camera)) {
+        char line[160];
+        std::snprintf(line, sizeof line, "%s %s %.2e", c.term.c_str(), c.block.c_str(), c.relative_error);
+        report.gradient_checks.push_back(line);
+        if (c.relative_error > 1e-2)
+          log::warning("gradient check: term '", c.term, "' block '", c.block, "' disagrees with finite differences (",
+                       c.analytic, " vs ", c.numeric, ", relative ", c.relative_error, ")");
+      }
+    }
+  }
+
+  compute::Context& context;
+  SolvePolicy policy;
+  ActorInputs in;
+  const Rig& rig;
+  int modes;
+  WeightCoupling coupling;
+  DeviceRig device;
+  std::vector<std::unique_ptr<LossTerm>> device_terms, host_terms;
+  std::vector<std::unique_ptr<DeviceTermKernel>> kernels;
+  std::unique_ptr<LossTerm> rms_term;
+  std::unique_ptr<DeviceTermKernel> rms_kernel;
+  std::map<std::pair<int, int>, Image> plates;
+  std::vector<std::vector<int>> neighbours;
+  std::vector<int> mirror, face_vertices;
+  std::vector<double> adam_m, adam_v;
+  int adam_t = 0;
+  Timings timings;
+};
+
+ActorSolver::ActorSolver(compute::Context& context, const PluginHost& plugins, const SolvePolicy& policy,
+                         ActorInputs inputs)
+    : impl_(std::make_unique<Impl>(context, plugins, policy, std::move(inputs))) {}
+
+ActorSolver::~ActorSolver() = default;
+
+const ActorSolver::Timings& ActorSolver::timings() const { return impl_->timings; }
+
+void ActorSolver::choose_keyframes(ActorState& state) const {
+  if (!state.keyframes.empty()) return;
+  std::vector<int> ok;
+  for (int i = 0; i < static_cast<int>(state.frames.size()); ++i)
+    if (state.frames[i].status == FrameStatus::kOk) ok.push_back(i);
+  if (ok.empty()) return;
+  auto distance = [&](int a, int b) {
+    const ActorFrame &fa = state.frames[a], &fb = state.frames[b];
+    double d = 0;
+    for (int k = 0; k < 3; ++k) d += 100 * std::pow(fa.pose.rotation[k] - fb.pose.rotation[k], 2);
+    for (std::size_t j = 0; j < fa.weights.size(); ++j) d += std::pow(fa.weights[j] - fb.weights[j], 2);
+    return d;
+  };
+  // The most frontal first, then each time the frame farthest from those chosen.
+  int first = ok.front();
+  for (int i : ok)
+    if (std::hypot(state.frames[i].pose.rotation[0], state.frames[i].pose.rotation[1]) <
+        std::hypot(state.frames[first].pose.rotation[0], state.frames[first].pose.rotation[1]))
+      first = i;
+  state.keyframes = {first};
+  while (static_cast<int>(state.keyframes.size()) < std::min<int>(impl_->policy.keyframes, ok.size())) {
+    int best = -1;
+    double best_d = -1;
+    for (int i : ok) {
+      double d = kInf;
+      for (int k : state.keyframes) d = std::min(d, distance(i, k));
+      if (d > best_d) best_d = d, best = i;
+    }
+    state.keyframes.push_back(best);
+  }
+  std::sort(state.keyframes.begin(), state.keyframes.end());
+}
+
+StageReport ActorSolver::solve_keyframes(ActorState& state, const SolveStage& stage) {
+  Impl& m = *impl_;
+  StageReport report;
+  report.name = "keyframes:" + stage.name;
+  const auto start = Clock::now();
+  m.device.set_albedo(state.albedo);
+  for (int level : stage.levels) {
+    Problem p = m.make_problem(state.keyframes, stage.blocks, true, level, false);
+    report = m.levenberg_marquardt(p, state, stage.iterations, report);
+  }
+  report.seconds = ms_since(start) / 1000;
+  log::info("solve: ", report.name, " (", stage.blocks.text(), ", ", state.keyframes.size(), " keyframes): cost ",
+            report.cost_before, " -> ", report.cost_after, " in ", report.iterations, " iterations, ", report.seconds, " s");
+  return report;
+}
+
+StageReport ActorSolver::track(ActorState& state, int index) {
+  Impl& m = *impl_;
+  StageReport report;
+  report.name = "tracking";
+  const auto start = Clock::now();
+  m.device.set_albedo(state.albedo);
+  for (int level : m.policy.tracking.levels) {
+    Problem p = m.make_problem({index}, m.policy.tracking.blocks, !m.policy.per_frame_light, level, false);
+    report = m.levenberg_marquardt(p, state, m.policy.tracking.iterations, report);
+  }
+  report.seconds = ms_since(start) / 1000;
+  return report;
+}
+
+StageReport ActorSolver::refine_window(ActorState& state, int first, int count) {
+  Impl& m = *impl_;
+  StageReport report;
+  report.name = "window";
+  const auto start = Clock::now();
+  m.device.set_albedo(state.albedo);
+  std::vector<int> frames, context;
+  for (int i = first; i < first + count && i < static_cast<int>(state.frames.size()); ++i)
+    if (state.frames[i].status == FrameStatus::kOk) frames.push_back(i);
+  for (int i : {first - 2, first - 1, first + count, first + count + 1})
+    if (i >= 0 && i < static_cast<int>(state.frames.size()) && state.frames[i].status == FrameStatus::kOk)
+      context.push_back(i);
+  if (frames.size() < 2) return report;
+  StageBlocks blocks;
+  blocks.pose = blocks.weights = true;
+  Problem p = m.make_problem(frames, blocks, !m.policy.per_frame_light, 0, true, context);
+  report = m.levenberg_marquardt(p, state, m.policy.window_iterations, report);
+  report.seconds = ms_since(start) / 1000;
+  return report;
+}
+
+double ActorSolver::photometric_rms(const ActorState& state, int index, int level) {
+  Impl& m = *impl_;
+  if (!m.rms_kernel) return 0;
+  m.device.set_albedo(state.albedo);
+  Problem p = m.make_problem({index}, StageBlocks{}, !m.policy.per_frame_light, level, false);
+  FrameSlot& s = p.frames.front();
+  m.prepare_frame(p, s, state, true);
+  m.rms_kernel->set_samples(s.samples, m.rig.triangles, m.rig.vertex_count);
+  m.rms_kernel->set_plate(s.window);
+  const NormalEquations e =
+      m.rms_kernel->cost(m.device.inputs(state.frames[index].pose, p.camera, m.light_of(p, state, index)));
+  return e.residuals > 0 ? std::sqrt(2 * e.cost / e.residuals) : 0.0;
+}
+
+std::vector<StageReport> ActorSolver::run(ActorState& state, const std::function<void(int, int)>& progress,
+                                          const std::function<void(const ActorState&)>& checkpoint) {
+  Impl& m = *impl_;
+  std::vector<StageReport> reports;
+  choose_keyframes(state);
+  if (state.keyframes.empty()) {
+    log::warning("solve: no frame with an init to start from; nothing solved");
+    return reports;
+  }
+  if (!m.policy.per_frame_light)
+    for (ActorFrame& f : state.frames) f.light = state.light;
+  // Resume: the stages a checkpoint's state has completed are not run again (DESIGN.md §9).
+  std::size_t first_stage = 0;
+  const bool past_keyframes = state.stage == "tracking" || state.stage == "windows";
+  for (std::size_t k = 0; k < m.policy.stages.size(); ++k)
+    if (past_keyframes || state.stage == "keyframes:" + m.policy.stages[k].name) first_stage = k + 1;
+  for (std::size_t k = first_stage; k < m.policy.stages.size(); ++k) {
+    reports.push_back(solve_keyframes(state, m.policy.stages[k]));
+    state.stage = "keyframes:" + m.policy.stages[k].name;
+    if (checkpoint) checkpoint(state);
+  }
+  if (!past_keyframes)
+    for (int k : state.keyframes) state.frames[k].light = state.light, state.frames[k].tracked = true;
+  m.device.set_albedo(state.albedo);
+  const auto start = Clock::now();
+  StageReport tracking;
+  tracking.name = "tracking";
+  int done = 0, total = 0;
+  for (const ActorFrame& f : state.frames) total += f.status == FrameStatus::kOk && !f.tracked;
+  int previous = -1;
+  for (int i = 0; i < static_cast<int>(state.frames.size()); ++i) {
+    ActorFrame& f = state.frames[i];
+    if (f.status != FrameStatus::kOk) continue;
+    if (f.tracked) {
+      previous = i;
+      continue;
+    }
+    // From its neighbour: the previous solved frame's weights and light, this frame's own landmark pose.
+    const int from = previous >= 0 ? previous : state.keyframes.front();
+    f.weights = state.frames[from].weights;
+    f.light = state.frames[from].light;
+    try {
+      const StageReport r = track(state, i);
+      tracking.iterations += r.iterations;
+      tracking.cost_before += r.cost_before;
+      tracking.cost_after += r.cost_after;
+    } catch (const Error& e) {
+      f.status = FrameStatus::kFailed;
+      f.reason = e.what();
+      log::warning("solve: frame ", f.frame, " failed: ", e.what());
+    }
+    f.tracked = true;
+    previous = i;
+    ++done;
+    if (progress) progress(done, total);
+    if (checkpoint && m.policy.checkpoint_every > 0 && done % m.policy.checkpoint_every == 0) checkpoint(state);
+  }
+  tracking.seconds = ms_since(start) / 1000;
+  if (!past_keyframes || done > 0) {
+    state.stage = "tracking";
+    reports.push_back(tracking);
+    log::info("solve: tracking ", done, " frames: cost ", tracking.cost_before, " -> ", tracking.cost_after, " in ",
+              tracking.iterations, " iterations, ", tracking.seconds, " s");
+    if (checkpoint) checkpoint(state);
+  }
+  if (m.policy.window >= 2 && state.stage != "windows") {
+    const auto wstart = Clock::now();
+    StageReport windows;
+    windows.name = "windows";
+    const int step = std::max(1, m.policy.window / 2);
+    for (int first = 0; first < static_cast<int>(state.frames.size()); first += step) {
+      try {
+        const StageReport r = refine_window(state, first, m.policy.window);
+        windows.iterations += r.iterations;
+        windows.cost_before += r.cost_before;
+        windows.cost_after += r.cost_after;
+      } catch (const Error& e) {
+        log::warning("solve: window at frame ", state.frames[first].frame, " left as tracked: ", e.what());
+      }
+      if (first + m.policy.window >= static_cast<int>(state.frames.size())) break;
+    }
+    windows.seconds = ms_since(wstart) / 1000;
+    state.stage = "windows";
+    reports.push_back(windows);
+    log::info("solve: windows of ", m.policy.window, ": cost ", windows.cost_before, " -> ", windows.cost_after, " in ",
+              windows.iterations, " iterations, ", windows.seconds, " s");
+    if (checkpoint) checkpoint(state);
+  }
+  for (int i = 0; i < static_cast<int>(state.frames.size()); ++i)
+    if (state.frames[i].status == FrameStatus::kOk) state.frames[i].photometric_rms = photometric_rms(state, i);
+  return reports;
+}
+
+}  // namespace facelab

@@ -1,0 +1,2 @@
+# landmarks: a host loss term (DESIGN.md §6), built on the header-only plugins/losses/host_term.h.
+facelab_add_plugin(landmarks SOURCES landmarks.cpp LIBS nlohmann_json::nlohmann_json)

@@ -1,0 +1,2 @@
+# sparsity: a host loss term (DESIGN.md §6), built on the header-only plugins/losses/host_term.h.
+facelab_add_plugin(sparsity SOURCES sparsity.cpp LIBS nlohmann_json::nlohmann_json)

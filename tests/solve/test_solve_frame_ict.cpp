@@ -1,0 +1,91 @@
+// The optimiser on one ICT frame rendered by FaceLab's own image model (320×240, the model exact): from a state
+// perturbed by about 1.4°, 6 mm and 0.05 in every weight, the photometric term with sparsity lowers the cost and
+// brings the pose toward the truth, and the weights stay in their box with mouthClose ≤ jawOpen.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "facelab/solve.h"
+#include "frame_fixture.h"
+
+namespace facelab {
+namespace {
+
+class SolveFrameIct : public ::testing::Test {
+ protected:
+  ActorState start(double amount) {
+    const test::FrameState p = frame_.perturbed(amount);
+    ActorState state;
+    ActorFrame f;
+    f.frame = 1;
+    f.status = FrameStatus::kOk;
+    f.pose = p.pose;
+    f.weights = frame_.coupling.weights(p.weights);
+    f.light = frame_.truth.light;
+    state.frames.push_back(f);
+    state.identity = frame_.truth.identity;
+    state.albedo = frame_.albedo;
+    state.light = frame_.truth.light;
+    state.keyframes = {0};
+    return state;
+  }
+
+  ActorInputs inputs() {
+    ActorInputs in;
+    in.rig = frame_.rig.get();
+    in.camera = frame_.camera;
+    in.plate = [this](int) -> const Image& { return frame_.plate; };
+    in.solve_identity = false;
+    return in;
+  }
+
+  static SolvePolicy photometric_only() {
+    SolvePolicy policy = SolvePolicy::defaults();
+    policy.terms = json::Value::parse(R"({"photometric": {"robust": {"kind": "huber", "scale": 0.05}},
+                                           "sparsity": {"weight": 0.002}})");
+    policy.tracking.iterations = 10;
+    policy.tracking.levels = {2, 1, 0};
+    return policy;
+  }
+
+  double weight_error(const ActorState& s) const {
+    const std::vector<double> truth = frame_.coupling.weights(frame_.truth.weights);
+    double sum = 0;
+    for (std::size_t j = 0; j < truth.size(); ++j) sum += std::fabs(s.frames[0].weights[j] - truth[j]);
+    return sum / truth.size();
+  }
+
+  test::RenderedFrame frame_{320, 240};
+  PluginHost host_{{FACELAB_TEST_PLUGIN_DIR}};
+};
+
+TEST_F(SolveFrameIct, PhotometricAndSparsityBringAPerturbedFrameTowardTheTruth) {
+  ActorSolver solver(frame_.context, host_, photometric_only(), inputs());
+  ActorState state = start(1.0);
+  const double rotation_before = rotation_difference_deg(state.frames[0].pose, frame_.truth.pose);
+  const double weights_before = weight_error(state);
+  const StageReport r = solver.track(state, 0);
+  const double rotation = rotation_difference_deg(state.frames[0].pose, frame_.truth.pose);
+  double translation = 0;
+  for (int k = 0; k < 3; ++k)
+    translation = std::max(translation, std::fabs(state.frames[0].pose.translation[k] - frame_.truth.pose.translation[k]));
+  std::printf("cost %.4g -> %.4g in %d iterations; rotation %.3f -> %.3f deg, translation %.3f cm, weight MAE %.4f -> %.4f\n",
+              r.cost_before, r.cost_after, r.iterations, rotation_before, rotation, translation, weights_before,
+              weight_error(state));
+  // Measured (PoCL, 2 cores): cost 0.131 -> 0.0039 in 30 iterations, rotation 1.43 -> 0.22 deg, translation
+  // 0.14 cm, weight MAE 0.013 -> 0.018 (the weights that barely change the image drift: ∂n/∂w is not in the
+  // Jacobian). Bounds at 1.5x what the code achieves.
+  EXPECT_LT(r.cost_after, 0.05 * r.cost_before);
+  EXPECT_LT(rotation, 0.33);
+  EXPECT_LT(translation, 0.2);
+  EXPECT_LT(weight_error(state), 0.027);
+  const ActorFrame& f = state.frames[0];
+  for (double w : f.weights) {
+    EXPECT_GE(w, 0.0);
+    EXPECT_LE(w, 1.0);
+  }
+  EXPECT_LE(f.weights[frame_.rig->expression_index("mouthClose")], f.weights[frame_.rig->expression_index("jawOpen")]);
+}
+
+}  // namespace
+}  // namespace facelab

@@ -144,7 +144,7 @@ def contact_sheet(cases, runs, cases_dir, out):
         return False
     width = max(t.shape[1] for t in tiles)
     tiles = [np.pad(t, ((0, 0), (0, width - t.shape[1]), (0, 0))) for t in tiles]
-    cv2.imwrite(str(out), np.vstack(tiles))
+    cv2.imwrite(str(out), np.vstack(tiles), [cv2.IMWRITE_JPEG_QUALITY, 80])
     return True
 
 
@@ -278,7 +278,7 @@ def main():
         md_cases.append("\n".join(lines))
 
     heat_map(heat, rig_json, args.cases / ".work", plots / "heat-map.png")
-    sheet = contact_sheet(args.names, args.runs, args.cases, plots / "contact-sheet.png")
+    sheet = contact_sheet(args.names, args.runs, args.cases, plots / "contact-sheet.jpg")
 
     previous = sorted(p for p in args.reports.glob("accuracy-*.json") if p.stem != stem)
     comparison = compare(report, json.loads(previous[-1].read_text())) if previous else []
@@ -299,7 +299,7 @@ def main():
     md += md_cases
     md += ["## Error on the face", "", f"![heat-map]({stem}/heat-map.png)", ""]
     if sheet:
-        md += ["## Overlays", "", f"![contact sheet]({stem}/contact-sheet.png)", ""]
+        md += ["## Overlays", "", f"![contact sheet]({stem}/contact-sheet.jpg)", ""]
     md += ["## Against the previous report", ""]
     md += (comparison if comparison else [f"No earlier accuracy report in {args.reports} to compare with."
                                           if not previous else f"Nothing comparable in {previous[-1].name}."])

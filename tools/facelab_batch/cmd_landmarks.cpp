@@ -27,11 +27,16 @@ namespace fs = std::filesystem;
 namespace {
 constexpr const char* kHelp = R"(usage: facelab_batch landmarks SHOT|PLATE --plugin NAME --out DIR [options]
 
-Runs a landmark plugin on every frame: detects the faces, predicts each face's landmarks (from the previous
+Runs a landmark plugin on every frame: finds the faces, predicts each face's landmarks (from the previous
 frame's points where the face was there before: tracking mode), links the faces into one track per actor
 over the frames, and writes DIR/landmarks.json (facelab.landmarks/1, which the 'file' plugin reads back)
 and DIR/overlays/frame.NNNN.png with the boxes, points and actor names. PLATE is an image, an image
 sequence (plate.%04d.png) or a movie.
+Faces: those of the frame before are followed first (tracking mode while the plugin says the face is still
+there, else searched for in a region around where they were going); an actor's hint box is searched on its
+frame before the whole frame; the whole frame is searched on the first frame, whenever a face was lost or
+fewer faces are followed than the shot has actors, and every 30 frames. A face searched in a region is seen
+by the plugin at the size the region gives it (small faces enlarged from the plate).
 Actors: a SHOT's actors, each found from its hint box (on any frame) or, without one, from left to right on
 the first frame where all are seen; for a PLATE, face1, face2, ... from left to right. Each face's 'track'
 is the id of its unbroken track, 'actor' the actor it belongs to (null for a face no actor took). Frames
@@ -56,55 +61,6 @@ for an 'unknown' actor, reused from the solution a known actor names. 'facelab_b
                     default: the one 'facelab_batch rig calibrate-landmarks RIG --plugin NAME' cached for
                     the rig and plugin, else (ibug68 only, with a warning) rig.json's ibug68 vertices
 )";
-
-// How far a face may move between frames and still count as "still there" for the detector's tracking mode
-// (the actors' tracks are linked afterwards, over the whole shot).
-constexpr double kTrackingMinIou = 0.3;
-
-double iou(const std::array<double, 4>& a, const std::array<double, 4>& b) {
-  const double w = std::min(a[2], b[2]) - std::max(a[0], b[0]);
-  const double h = std::min(a[3], b[3]) - std::max(a[1], b[1]);
-  if (w <= 0 || h <= 0) return 0;
-  const double inter = w * h;
-  return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter);
-}
-
-// The faces of one frame, left to right; tracking mode where a face of `previous` overlaps.
-std::vector<FaceLandmarks> faces_of_frame(LandmarkDetector& detector, const RgbImageView& image,
-                                          const std::vector<FaceLandmarks>& previous) {
-  std::vector<FaceBox> boxes = detector.detect(image);
-  std::sort(boxes.begin(), boxes.end(), [](const FaceBox& a, const FaceBox& b) { return a.x0 + a.x1 < b.x0 + b.x1; });
-  const int dims = detector.info().dimensions;
-  std::vector<bool> used(previous.size(), false);
-  std::vector<FaceLandmarks> faces;
-  for (const FaceBox& box : boxes) {
-    const std::array<double, 4> b{box.x0, box.y0, box.x1, box.y1};
-    int match = -1;
-    double best = kTrackingMinIou;
-    for (std::size_t i = 0; i < previous.size(); ++i) {
-      const double o = iou(b, previous[i].box);
-      if (!used[i] && o >= best) best = o, match = static_cast<int>(i);
-    }
-    std::vector<float> before;
-    if (match >= 0) {
-      used[match] = true;
-      before.assign(previous[match].points.begin(), previous[match].points.end());
-    }
-    // A previous face with missing points cannot seed tracking: NaN would reach the plugin.
-    const bool tracking = match >= 0 && std::all_of(before.begin(), before.end(), [](float v) { return std::isfinite(v); });
-    const LandmarkPrediction p = detector.predict(image, box, tracking ? &before : nullptr);
-    FaceLandmarks face;
-    face.box = b;
-    face.presence = p.presence ? *p.presence : box.score;
-    face.points.assign(p.points.begin(), p.points.end());
-    face.confidence.assign(p.confidence.begin(), p.confidence.end());
-    for (std::size_t i = 0; i < p.confidence.size(); ++i)
-      if (p.confidence[i] == 0.0f)
-        std::fill_n(face.points.begin() + static_cast<std::ptrdiff_t>(i) * dims, dims, std::nan(""));
-    faces.push_back(std::move(face));
-  }
-  return faces;
-}
 
 // A person checks these: small plates are enlarged (nearest neighbour) so that 68 points stay apart.
 void write_overlay(const fs::path& path, const std::vector<std::uint8_t>& rgb, int width, int height,
@@ -228,21 +184,21 @@ int run_landmarks(const std::vector<std::string>& args, const GlobalOptions&) {
   const int count = (*frames)[1] - (*frames)[0] + 1;
   int with_face = 0;
   const auto start = std::chrono::steady_clock::now();
-  std::vector<FaceLandmarks> previous;
+  FaceFinder finder(detector, actors ? *actors : std::vector<TrackedActor>{});
   for (int frame = (*frames)[0]; frame <= (*frames)[1]; ++frame) {
     const std::vector<std::uint8_t> rgb = plates.frame_srgb8(frame);
     const RgbImageView image{plates.width(), plates.height(), static_cast<std::size_t>(plates.width()) * 3, rgb.data()};
     detector.set_frame(frame);
-    std::vector<FaceLandmarks> faces = faces_of_frame(detector, image, previous);
+    std::vector<FaceLandmarks> faces = finder.find(frame, image);
     if (faces.empty()) log::warning("frame ", frame, ": no face");
     with_face += faces.empty() ? 0 : 1;
-    result.frames.push_back({frame, faces});
-    previous = std::move(faces);
+    result.frames.push_back({frame, std::move(faces)});
     const int done = frame - (*frames)[0] + 1;
     if (progress > 0 && (done % progress == 0 || done == count)) {
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       log::info("landmarks: ", done, "/", count, " frames, faces in ", with_face, ", ", static_cast<int>(ms / done),
-                " ms/frame");
+                " ms/frame; whole-frame searches ", finder.full_searches(), ", region searches ",
+                finder.region_searches());
     }
   }
   const TrackAssignment tracks = actors ? assign_tracks(result, *actors) : assign_tracks_left_to_right(result);

@@ -133,6 +133,11 @@ class LandmarkDetector {
   void set_frame(int frame);
   // Face boxes, best first (all of them: the host grows its array while the plugin says TRUNCATED).
   std::vector<FaceBox> detect(const RgbImageView& image);
+  // Face boxes in `region` of the image alone (clipped to the image), in the image's coordinates: the plugin
+  // is given that part as an image of its own, so a detector that fits its input to the image (mediapipe478's
+  // letterbox, dlib68's upsampling) sees the face at the size the region gives it, and a small face is
+  // enlarged from the plate, not from a shrunken frame. Empty when the region misses the image.
+  std::vector<FaceBox> detect(const RgbImageView& image, const FaceBox& region);
   // `previous`: this face's points on the previous frame (tracking mode), point_count × dimensions.
   LandmarkPrediction predict(const RgbImageView& image, const FaceBox& box,
                              const std::vector<float>* previous = nullptr);

@@ -1,12 +1,16 @@
-// Faces across frames and actors (DESIGN.md §2): links the per-frame detections of a landmarks file into one
-// track per actor over the shot, so that each actor solves independently and identities never swap.
+// Faces across frames and actors (DESIGN.md §2): finds each frame's faces with a landmark detector, following
+// those of the frame before, and links the per-frame detections of a landmarks file into one track per actor
+// over the shot, so that each actor solves independently and identities never swap.
 #pragma once
 
+#include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "facelab/landmarks_file.h"
+#include "facelab/plugin_host.h"
 #include "facelab/shot.h"
 
 namespace facelab {
@@ -61,6 +65,64 @@ TrackAssignment assign_tracks(LandmarkFile& file, const std::vector<TrackedActor
 // For a plate without a shot: the actors are the largest number of tracks seen together on one frame,
 // named face1, face2, ... from left to right on the first frame where all of them are seen.
 TrackAssignment assign_tracks_left_to_right(LandmarkFile& file, const TrackOptions& options = {});
+
+// How FaceFinder searches a frame.
+struct FaceSearchOptions {
+  // A face expected on the frame (an actor's hint box on the hint's frame, a face of the frame before moved
+  // on at its velocity) is searched for alone in a square of region_scale × its box's longer side around
+  // it. 3.2 puts a face at 40 px of mediapipe478's 128 px input, where BlazeFace scores faces best, and
+  // enlarges a small face for dlib68's HOG window from the plate rather than from the whole frame.
+  double region_scale = 3.2;
+  // The whole frame is searched on the first frame, on any frame where an expected face was not found or
+  // fewer faces are followed than the shot has actors, and at least every full_search_every frames, for
+  // faces that come in.
+  int full_search_every = 30;
+  // A face of the frame before is followed in tracking mode (landmarks from its previous points) and taken
+  // as still there, without a detector call, when the plugin's presence is at least min_presence; a
+  // plugin without presence in tracking mode (dlib68) has the face searched for in its region instead.
+  double min_presence = 0.5;
+  // How far a detected face may lie from where it was expected and still be predicted in tracking mode.
+  double tracking_min_iou = 0.3;
+};
+
+// Finds the faces of a plate's frames, one frame after another, with one landmark detector: faces seen on the
+// frame before first (their landmarks from the previous points; their region searched when the plugin loses
+// them), then the actors' hint boxes on their frames, then the whole frame when something may be missing.
+// A face found in a region gets its landmarks from that box; a face the tracking mode kept gets the box of
+// the frame before moved and scaled as its points moved (the detector's box, not the points' bounds).
+class FaceFinder {
+ public:
+  // `actors`: the shot's (a plate without a shot has none): their hints are searched first on their frames,
+  // and while fewer faces are followed than there are actors, every frame has the whole-frame search.
+  FaceFinder(LandmarkDetector& detector, std::vector<TrackedActor> actors, FaceSearchOptions options = {});
+
+  // The faces of plate frame `frame` (frames in increasing order), left to right: box, presence (the plugin's,
+  // else the detector box's score), points (NaN where the confidence is 0) and confidences.
+  std::vector<FaceLandmarks> find(int frame, const RgbImageView& image);
+
+  int full_searches() const { return full_searches_; }   // frames searched whole, so far
+  int region_searches() const { return region_searches_; }
+
+ private:
+  struct Followed {
+    FaceLandmarks face;
+    std::array<double, 2> velocity{};  // of the box centre, pixels per frame
+    bool plugin_presence = false;      // whether the presence is the plugin's own
+  };
+  // The landmarks of the face in `box`: in tracking mode from `before`'s points when `box` is near
+  // `expected` (where `before` was expected on this frame), else from the box.
+  Followed landmarks_from_box(const RgbImageView& image, const FaceBox& box, const Followed* before,
+                              const std::array<double, 4>& expected);
+  std::vector<FaceBox> search_around(const RgbImageView& image, const std::array<double, 4>& box);
+
+  LandmarkDetector& detector_;
+  std::vector<TrackedActor> actors_;
+  FaceSearchOptions options_;
+  std::vector<Followed> previous_;
+  int previous_frame_ = 0;
+  int last_full_search_ = std::numeric_limits<int>::min() / 2;
+  int full_searches_ = 0, region_searches_ = 0;
+};
 
 // The face of `actor` on `frame`, nullptr when it has none there.
 const FaceLandmarks* actor_face(const LandmarkFrame& frame, const std::string& actor);

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -114,6 +115,18 @@ std::vector<FaceBox> LandmarkDetector::detect(const RgbImageView& image) {
     for (int i = 0; i < n; ++i) out.push_back({boxes[i].x0, boxes[i].y0, boxes[i].x1, boxes[i].y1, boxes[i].score});
     return out;
   }
+}
+
+std::vector<FaceBox> LandmarkDetector::detect(const RgbImageView& image, const FaceBox& region) {
+  const auto clip = [](double v, int size) { return std::clamp(static_cast<int>(v), 0, size); };
+  const int x0 = clip(std::floor(region.x0), image.width), x1 = clip(std::ceil(region.x1), image.width);
+  const int y0 = clip(std::floor(region.y0), image.height), y1 = clip(std::ceil(region.y1), image.height);
+  if (x1 <= x0 || y1 <= y0) return {};
+  const RgbImageView part{x1 - x0, y1 - y0, image.row_stride,
+                          image.rgb + static_cast<std::size_t>(y0) * image.row_stride + static_cast<std::size_t>(x0) * 3};
+  std::vector<FaceBox> boxes = detect(part);
+  for (FaceBox& b : boxes) b = {b.x0 + x0, b.y0 + y0, b.x1 + x0, b.y1 + y0, b.score};
+  return boxes;
 }
 
 LandmarkPrediction LandmarkDetector::predict(const RgbImageView& image, const FaceBox& box,

@@ -329,6 +329,158 @@ TrackAssignment assign_tracks_left_to_right(LandmarkFile& file, const TrackOptio
   return assign(file, tracks, actors, options);
 }
 
+namespace {
+
+Box to_box(const FaceBox& b) { return {b.x0, b.y0, b.x1, b.y1}; }
+
+// The box moved and scaled as the points moved from `before` to `after` (their centroid, and the RMS distance
+// from it); `box` unchanged when they share fewer than three finite points.
+Box moved_with_points(const Box& box, const std::vector<double>& before, const std::vector<double>& after, int dims) {
+  double mean_before[2] = {0, 0}, mean_after[2] = {0, 0};
+  int count = 0;
+  const auto finite = [&](std::size_t i) {
+    return std::isfinite(before[i]) && std::isfinite(before[i + 1]) && std::isfinite(after[i]) &&
+           std::isfinite(after[i + 1]);
+  };
+  for (std::size_t i = 0; i + 1 < after.size() && i + 1 < before.size(); i += dims)
+    if (finite(i)) {
+      for (int c = 0; c < 2; ++c) mean_before[c] += before[i + c], mean_after[c] += after[i + c];
+      ++count;
+    }
+  if (count < 3) return box;
+  for (int c = 0; c < 2; ++c) mean_before[c] /= count, mean_after[c] /= count;
+  double spread_before = 0, spread_after = 0;
+  for (std::size_t i = 0; i + 1 < after.size() && i + 1 < before.size(); i += dims)
+    if (finite(i)) {
+      spread_before += std::hypot(before[i] - mean_before[0], before[i + 1] - mean_before[1]);
+      spread_after += std::hypot(after[i] - mean_after[0], after[i + 1] - mean_after[1]);
+    }
+  const double k = spread_before > 0 ? spread_after / spread_before : 1;
+  return {mean_after[0] + k * (box[0] - mean_before[0]), mean_after[1] + k * (box[1] - mean_before[1]),
+          mean_after[0] + k * (box[2] - mean_before[0]), mean_after[1] + k * (box[3] - mean_before[1])};
+}
+
+bool all_finite(const std::vector<double>& values) {
+  return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+}
+
+}  // namespace
+
+FaceFinder::FaceFinder(LandmarkDetector& detector, std::vector<TrackedActor> actors, FaceSearchOptions options)
+    : detector_(detector), actors_(std::move(actors)), options_(options) {}
+
+std::vector<FaceBox> FaceFinder::search_around(const RgbImageView& image, const Box& box) {
+  const double half = 0.5 * options_.region_scale * std::max(box[2] - box[0], box[3] - box[1]);
+  const double cx = 0.5 * (box[0] + box[2]), cy = 0.5 * (box[1] + box[3]);
+  ++region_searches_;
+  return detector_.detect(image, FaceBox{cx - half, cy - half, cx + half, cy + half, 1});
+}
+
+FaceFinder::Followed FaceFinder::landmarks_from_box(const RgbImageView& image, const FaceBox& box,
+                                                    const Followed* before, const Box& expected) {
+  // Tracking mode where the box is where the face of the frame before was expected.
+  const bool tracking = before && iou(to_box(box), expected) >= options_.tracking_min_iou && all_finite(before->face.points);
+  const std::vector<float> points_before =
+      tracking ? std::vector<float>(before->face.points.begin(), before->face.points.end()) : std::vector<float>{};
+  const LandmarkPrediction p = detector_.predict(image, box, tracking ? &points_before : nullptr);
+  Followed followed;
+  FaceLandmarks& face = followed.face;
+  face.box = to_box(box);
+  face.presence = p.presence ? double(*p.presence) : box.score;
+  followed.plugin_presence = p.presence.has_value();
+  face.points.assign(p.points.begin(), p.points.end());
+  face.confidence.assign(p.confidence.begin(), p.confidence.end());
+  const int dims = detector_.info().dimensions;
+  for (std::size_t i = 0; i < p.confidence.size(); ++i)
+    if (p.confidence[i] == 0.0f)
+      std::fill_n(face.points.begin() + static_cast<std::ptrdiff_t>(i) * dims, dims, std::nan(""));
+  return followed;
+}
+
+std::vector<FaceLandmarks> FaceFinder::find(int frame, const RgbImageView& image) {
+  const int dims = detector_.info().dimensions;
+  const double gap = previous_.empty() ? 1.0 : static_cast<double>(frame - previous_frame_);
+  std::vector<Followed> found;
+  const auto known = [&](const Box& b) {
+    return std::any_of(found.begin(), found.end(),
+                       [&](const Followed& f) { return iou(f.face.box, b) >= options_.tracking_min_iou; });
+  };
+  bool missed = false;
+  for (const Followed& before : previous_) {
+    const Box expected = moved(before.face.box, before.velocity, gap);
+    std::optional<Followed> now;
+    // Tracking mode first: the plugin's presence says whether the face is still there.
+    if (before.plugin_presence && before.face.presence && *before.face.presence >= options_.min_presence &&
+        all_finite(before.face.points)) {
+      const std::vector<float> points_before(before.face.points.begin(), before.face.points.end());
+      const LandmarkPrediction p = detector_.predict(
+          image, FaceBox{expected[0], expected[1], expected[2], expected[3], 1}, &points_before);
+      if (p.presence && *p.presence >= options_.min_presence &&
+          std::all_of(p.confidence.begin(), p.confidence.end(), [](float c) { return c > 0; })) {
+        now.emplace();
+        now->face.points.assign(p.points.begin(), p.points.end());
+        now->face.confidence.assign(p.confidence.begin(), p.confidence.end());
+        now->face.presence = *p.presence;
+        now->plugin_presence = true;
+        now->face.box = moved_with_points(before.face.box, before.face.points, now->face.points, dims);
+      }
+    }
+    if (!now) {
+      // The face searched for in its region: of the boxes there, the one nearest where it was expected.
+      const std::vector<FaceBox> boxes = search_around(image, expected);
+      const FaceBox* best = nullptr;
+      double best_distance = 0;
+      for (const FaceBox& b : boxes) {
+        const double d = std::hypot(0.5 * (b.x0 + b.x1 - expected[0] - expected[2]),
+                                    0.5 * (b.y0 + b.y1 - expected[1] - expected[3]));
+        if (!best || d < best_distance) best = &b, best_distance = d;
+      }
+      if (best && !known(to_box(*best))) now = landmarks_from_box(image, *best, &before, expected);
+    }
+    if (!now) {
+      missed = true;
+      continue;
+    }
+    if (known(now->face.box)) continue;
+    const Box& b = now->face.box;
+    const std::array<double, 2> v{0.5 * (b[0] + b[2] - before.face.box[0] - before.face.box[2]) / gap,
+                                  0.5 * (b[1] + b[3] - before.face.box[1] - before.face.box[3]) / gap};
+    for (int c = 0; c < 2; ++c) now->velocity[c] = 0.5 * (before.velocity[c] + v[c]);
+    found.push_back(std::move(*now));
+  }
+  // An actor's hint on its frame: the face there is searched for before the whole frame.
+  for (const TrackedActor& actor : actors_) {
+    if (!actor.hint || actor.hint->frame != frame || known(actor.hint->box)) continue;
+    const FaceBox* best = nullptr;
+    const std::vector<FaceBox> boxes = search_around(image, actor.hint->box);
+    for (const FaceBox& b : boxes)
+      if (iou(to_box(b), actor.hint->box) > 0 && (!best || iou(to_box(b), actor.hint->box) > iou(to_box(*best), actor.hint->box)))
+        best = &b;
+    if (best && !known(to_box(*best))) found.push_back(landmarks_from_box(image, *best, nullptr, {}));
+  }
+  if (missed || found.size() < actors_.size() || frame - last_full_search_ >= options_.full_search_every) {
+    last_full_search_ = frame;
+    ++full_searches_;
+    for (const FaceBox& b : detector_.detect(image)) {
+      if (known(to_box(b))) continue;
+      const Followed* before = nullptr;
+      Box expected{};
+      for (const Followed& p : previous_)
+        if (iou(to_box(b), moved(p.face.box, p.velocity, gap)) >= options_.tracking_min_iou)
+          before = &p, expected = moved(p.face.box, p.velocity, gap);
+      found.push_back(landmarks_from_box(image, b, before, expected));
+    }
+  }
+  std::sort(found.begin(), found.end(), [](const Followed& a, const Followed& b) {
+    return a.face.box[0] + a.face.box[2] < b.face.box[0] + b.face.box[2];
+  });
+  previous_ = found;
+  previous_frame_ = frame;
+  std::vector<FaceLandmarks> faces;
+  for (Followed& f : found) faces.push_back(std::move(f.face));
+  return faces;
+}
+
 const FaceLandmarks* actor_face(const LandmarkFrame& frame, const std::string& actor) {
   for (const FaceLandmarks& face : frame.faces)
     if (face.actor && *face.actor == actor) return &face;

@@ -1,6 +1,7 @@
 // BlazeFace short-range face detection (MediaPipe; shared/models/mediapipe/README.md §1) on OpenCV's dnn:
-// a letterboxed 128×128 input, 896 SSD anchors, sigmoid scores and weighted non-maximum suppression.
-// Plain C++ under the plugin's C ABI layer (plugin.cpp); OpenCV stays inside the .cpp files.
+// a letterboxed 128×128 input, 896 SSD anchors, sigmoid scores and weighted non-maximum suppression; and the
+// same network over an image pyramid in large tiles, for faces of every size. Plain C++ under the plugin's C
+// ABI layer (plugin.cpp); OpenCV stays inside the .cpp files.
 #pragma once
 
 #include <array>
@@ -68,10 +69,29 @@ std::vector<FaceDetection> decode_detections(const float* regressors, const floa
 // what steadies the box from frame to frame.
 std::vector<FaceDetection> weighted_nms(std::vector<FaceDetection> candidates, float iou_threshold);
 
+// Where the detector looks for faces of every size (FaceDetector::detect_at_every_scale).
+struct ScaleSearch {
+  float min_face = 36;     // the smallest face width to find, image pixels
+  int tile_size = 1024;    // a pyramid level larger than this (network input pixels) is run in tiles
+  int tile_overlap = 128;  // input pixels shared by neighbouring tiles: more than the largest face a level finds
+};
+
+// The resampling factor of each pyramid level, finest first: the finest puts a `min_face` face at
+// kSmallestInputFace pixels (at most kMaxUpsample× the image), each next one halves it, down to the level
+// whose long side is the input's 128 pixels (the whole-frame letterbox), which is always searched.
+std::vector<double> pyramid_scales(int width, int height, float min_face);
+
 class FaceDetector {
  public:
   static constexpr int kInputSize = 128;
   static constexpr float kNmsIou = 0.3f;
+  // The network's range, measured on the shared photographs pasted over texture into its input: every face
+  // from 16 px wide is found (scores 0.76 at 16, above 0.86 from 18, boxes within 7 % from 18), none under
+  // 12. Each level halves the last and takes its faces from 18 to 48 px wide: every face lies in one
+  // level's band, and those of 36–48 px in two.
+  static constexpr float kSmallestInputFace = 18;
+  static constexpr float kLargestLevelFace = 48;
+  static constexpr double kMaxUpsample = 2;
 
   // Throws ModelError naming the file when OpenCV cannot load it.
   explicit FaceDetector(const ModelFile& model);
@@ -83,8 +103,19 @@ class FaceDetector {
   std::vector<FaceDetection> detect(const ImageView& image, float min_score);
   // Faces in `region` of the image (letterboxed on its own; parts outside the image read as black).
   std::vector<FaceDetection> detect(const ImageView& image, const Box& region, float min_score);
+  // Faces of every width from `search.min_face` up: each level of pyramid_scales() but the letterbox goes
+  // through the network at its own size (the network is convolutional: a level, or a tile of it, is one
+  // input whose anchors lie on its own 8 and 16 px grids), and the candidates of all levels go through one
+  // weighted suppression. Large tiles cost the network less than overlapping 128×128 windows over the same
+  // area (measured 2.7× less at 0.5× of 1920×1080).
+  std::vector<FaceDetection> detect_at_every_scale(const ImageView& image, const ScaleSearch& search, float min_score);
 
  private:
+  // The candidates of `region` letterboxed into the 128 input, before suppression, in image coordinates;
+  // those narrower than `min_input_width` input pixels left out.
+  std::vector<FaceDetection> letterbox_candidates(const ImageView& image, const Box& region, float min_score,
+                                                  float min_input_width);
+
   struct Model;
   std::unique_ptr<Model> model_;
 };

@@ -1,8 +1,10 @@
 // The mediapipe478 landmark plugin: BlazeFace detection and FaceLandmarker v2's 478 points (with irises)
 // behind the C ABI of facelab/plugin/landmarks.h. Exceptions stop here: each becomes FACELAB_ERROR (or
 // FACELAB_BAD_ARGUMENT for a bad config) with its text handed to host->set_error.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -24,6 +26,20 @@ constexpr const char* kLandmarkData = "models/mediapipe/face_landmarks_detector.
 // set the crop's rotation without running the detector again.
 constexpr float kSameBoxIou = 0.9f;
 
+// Every candidate face scoring less than kSureScore is looked at again, letterboxed alone at the size where
+// the network scores faces best (kPreferredInputFace px of its 128) and kept when it scores kVerifiedScore
+// there, with that box (the tighter one); else when the landmark model sees a face in it (presence 0.5).
+// Measured on four 1920×1080 plates of saturated colour noise holding 128 faces of 24–96 px, half of them
+// blurred by σ = 2 px: the 16 false candidates scored 0.50–0.62, and 0.00–0.62 looked at again, with
+// presence at most 0.04; true faces scored up to 0.98, those under 0.8 scored 0.49–0.97 looked at again.
+// Presence alone would not do: it is near 0 on faces under 40 px blurred that much, which the detector
+// still finds.
+constexpr float kSureScore = 0.8f;
+constexpr float kPreferredInputFace = 40;
+constexpr float kVerifiedScore = 0.65f;
+constexpr float kMinPresence = 0.5f;
+constexpr float kSameFaceIou = 0.3f;
+
 class BadConfig : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -32,11 +48,12 @@ class BadConfig : public std::runtime_error {
 struct Config {
   std::string detector_model, landmark_model;  // empty: the data files shipped with FaceLab
   float min_detection_score = 0.5f;
+  ScaleSearch search;
 };
 
 Config parse_config(const facelab_host_api* host, const char* text) {
-  static const std::set<std::string> kKnown = {"plugin", "path", "detector_model", "landmark_model",
-                                               "min_detection_score"};
+  static const std::set<std::string> kKnown = {"plugin",        "path",      "detector_model", "landmark_model",
+                                               "min_detection_score", "min_face_px", "tile_size", "tile_overlap"};
   const nlohmann::json json = nlohmann::json::parse(text ? text : "{}", nullptr, false);
   if (json.is_discarded() || !json.is_object()) throw BadConfig("the config is not a JSON object");
   Config config;
@@ -51,8 +68,23 @@ Config parse_config(const facelab_host_api* host, const char* text) {
       if (!value.is_number() || value.get<double>() < 0 || value.get<double>() > 1)
         throw BadConfig("config key 'min_detection_score': expected a number in [0, 1]");
       config.min_detection_score = value.get<float>();
+    } else if (key == "min_face_px") {
+      if (!value.is_number() || value.get<double>() < 4)
+        throw BadConfig("config key 'min_face_px': expected a face width in pixels, at least 4");
+      config.search.min_face = value.get<float>();
+    } else if (key == "tile_size") {
+      if (!value.is_number_integer() || value.get<long>() < FaceDetector::kInputSize || value.get<long>() > 8192)
+        throw BadConfig("config key 'tile_size': expected an integer from 128 to 8192 (network input pixels)");
+      config.search.tile_size = value.get<int>();
+    } else if (key == "tile_overlap") {
+      if (!value.is_number_integer() || value.get<long>() < 0)
+        throw BadConfig("config key 'tile_overlap': expected a non-negative integer (network input pixels)");
+      config.search.tile_overlap = value.get<int>();
     }
   }
+  if (config.search.tile_overlap * 2 > config.search.tile_size)
+    throw BadConfig("config key 'tile_overlap': at most half of 'tile_size' (" +
+                    std::to_string(config.search.tile_size) + ")");
   return config;
 }
 
@@ -78,13 +110,28 @@ class Instance {
   Instance(const facelab_host_api* host, const Config& config)
       : Instance(host, read_model_file(resolve_model(host, config.detector_model, "detector_model", kDetectorData)),
                  read_model_file(resolve_model(host, config.landmark_model, "landmark_model", kLandmarkData)),
-                 config.min_detection_score) {}
+                 config.min_detection_score, config.search) {}
 
   const facelab_host_api* host() const { return host_; }
   const std::string& model_id() const { return model_id_; }
 
   const std::vector<FaceDetection>& detect(const ImageView& image) {
-    detections_ = detector_.detect(image, min_score_);
+    std::vector<FaceDetection> kept;
+    for (const FaceDetection& candidate : detector_.detect_at_every_scale(image, search_, min_score_)) {
+      if (candidate.score >= kSureScore) {
+        kept.push_back(candidate);
+        continue;
+      }
+      const std::optional<FaceDetection> again = look_again(image, candidate);
+      if (again && again->score >= kVerifiedScore) {
+        kept.push_back(*again);
+        kept.back().score = std::max(again->score, candidate.score);
+      } else if (mesh_.predict(image, roi_from_detection(again ? *again : candidate)).presence >= kMinPresence) {
+        kept.push_back(candidate);
+      }
+    }
+    // Two candidates of one face look again at the same place.
+    detections_ = weighted_nms(std::move(kept), FaceDetector::kNmsIou);
     return detections_;
   }
 
@@ -95,11 +142,13 @@ class Instance {
   }
 
  private:
-  Instance(const facelab_host_api* host, const ModelFile& detector, const ModelFile& landmarks, float min_score)
+  Instance(const facelab_host_api* host, const ModelFile& detector, const ModelFile& landmarks, float min_score,
+           const ScaleSearch& search)
       : host_(host),
         detector_(detector),
         mesh_(landmarks),
         min_score_(min_score),
+        search_(search),
         model_id_("face_detection_short_range.onnx sha256:" + detector.sha256 +
                   " face_landmarks_detector.onnx sha256:" + landmarks.sha256) {}
 
@@ -118,10 +167,22 @@ class Instance {
     return roi_from_box(box);
   }
 
+  // The candidate letterboxed alone at the network's preferred face size: its best detection there.
+  std::optional<FaceDetection> look_again(const ImageView& image, const FaceDetection& candidate) {
+    const Point2 c = candidate.box.centre();
+    const float half = 0.5f * FaceDetector::kInputSize / kPreferredInputFace *
+                       std::max(candidate.box.width(), candidate.box.height());
+    std::optional<FaceDetection> best;
+    for (const FaceDetection& d : detector_.detect(image, Box{c.x - half, c.y - half, c.x + half, c.y + half}, min_score_))
+      if (intersection_over_union(d.box, candidate.box) >= kSameFaceIou && (!best || d.score > best->score)) best = d;
+    return best;
+  }
+
   const facelab_host_api* host_;
   FaceDetector detector_;
   FaceMesh478 mesh_;
   float min_score_;
+  ScaleSearch search_;
   std::string model_id_;
   std::vector<FaceDetection> detections_;  // of the last detect() call
 };

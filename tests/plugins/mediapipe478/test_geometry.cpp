@@ -116,5 +116,23 @@ TEST(Mediapipe478Iou, IsZeroForDisjointAndOneForEqualBoxes) {
   EXPECT_FLOAT_EQ(intersection_over_union({0, 0, 2, 2}, {1, 0, 3, 2}), 1.0f / 3);
 }
 
+TEST(Mediapipe478PyramidScales, PutTheSmallestFaceAt18PxThenHalveDownToTheWholeFrameLetterbox) {
+  const std::vector<double> scales = pyramid_scales(1920, 1080, 36);
+  ASSERT_EQ(scales.size(), 4u);
+  EXPECT_DOUBLE_EQ(scales[0], 0.5);  // a 36 px face at 18 px
+  EXPECT_DOUBLE_EQ(scales[1], 0.25);
+  EXPECT_DOUBLE_EQ(scales[2], 0.125);
+  EXPECT_DOUBLE_EQ(scales[3], 128.0 / 1920);  // not 0.0625: nothing between it and the letterbox
+}
+
+TEST(Mediapipe478PyramidScales, EnlargeAtMostTwiceForTheSmallestFaces) {
+  EXPECT_DOUBLE_EQ(pyramid_scales(1920, 1080, 4).front(), 2.0);
+}
+
+TEST(Mediapipe478PyramidScales, AreTheLetterboxAloneWhenItShowsTheSmallestFaceAlready) {
+  // A region of 3.2 face widths (the host's search around a face): the letterbox puts the face at 40 px.
+  EXPECT_EQ(pyramid_scales(115, 115, 36), std::vector<double>{128.0 / 115});
+}
+
 }  // namespace
 }  // namespace facelab::mediapipe478

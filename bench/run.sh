@@ -43,11 +43,13 @@ nice -n 15 "$python" bench/gt/generate.py --build "$build" --rig "$rig" --out "$
   | tee "$runs/generate.log"
 [ ${#cases[@]} -gt 0 ] || mapfile -t cases < <("$python" -c 'import sys; sys.path.insert(0, "bench/gt"); import generate; print("\n".join(generate.CASES))')
 
-# The MediaPipe landmarks' embedding on the rig, calibrated once over the profile case's yaws.
-embedding=$cache/mediapipe478-yaw65.embedding.json
-if [ ! -f "$embedding" ]; then
-  nice -n 10 "$batch" rig calibrate-landmarks "$rig" --plugin mediapipe478 --renders 120 --yaw-range 65 --out "$embedding"
+# FaceLab's own cache for the benchmark (compiled rig, programs, the landmark embedding), beside the cases:
+# the embedding there is calibrated over the profile case's yaws, which a user's default one may not be.
+export FACELAB_CACHE=$cache/facelab
+if ! ls "$FACELAB_CACHE"/landmarks/mediapipe478-*.json > /dev/null 2>&1; then
+  nice -n 10 "$batch" rig calibrate-landmarks "$rig" --plugin mediapipe478 --renders 120 --yaw-range 65
 fi
+embedding=$(ls -t "$FACELAB_CACHE"/landmarks/mediapipe478-*.json | head -n 1)
 has_solve=0
 "$batch" solve --help > /dev/null 2>&1 && has_solve=1
 
@@ -67,7 +69,9 @@ for name in "${cases[@]}"; do
   if [ $has_solve = 1 ]; then
     echo "== $name: solve"
     t2=$(date +%s.%N)
-    nice -n 10 "$batch" solve "$case_dir/shot.json" --out "$out/solve" > "$out/solve.log" 2>&1 \
+    # From the init above (and its landmarks), so the solve's column starts where the init's ends.
+    nice -n 10 "$batch" solve "$case_dir/shot.json" --init "$out/landmarks/init.json" --out "$out/solve" \
+      > "$out/solve.log" 2>&1 \
       || { tail -n 5 "$out/solve.log"; exit 1; }
     t3=$(date +%s.%N)
     solutions=("facelab=$out/solve/solution.json" "${solutions[@]}")

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The main job on a shot (default: examples/carphone/shot.json), doing the set-up first when anything is
-# missing. Until `facelab_batch solve` exists it validates the shot (`info`), evaluates every actor's rig on
-# the OpenCL device placed in its hint box, runs the shot's landmark plugin over every frame with the
-# landmark init (landmarks.json, overlays/ and init.json, the initial solution, in out/<shot folder>/landmarks/),
-# and renders that solution over the plates for review (out/<shot folder>/review/). The first run on a rig
-# also calibrates the rig's landmark embedding for the plugin (cached under $FACELAB_CACHE).
+# missing: validates the shot (`info`), evaluates every actor's rig on the OpenCL device placed in its hint
+# box, runs the shot's landmark plugin over every frame with the landmark init (landmarks.json, overlays/ and
+# init.json in out/<shot folder>/landmarks/), then the photometric solve (`solve`: solution.json, the albedo,
+# checkpoints in out/<shot folder>/solve/), and renders the solution over the plates for review
+# (out/<shot folder>/review/). The first run on a rig also calibrates the rig's landmark embedding for the
+# plugin (cached under $FACELAB_CACHE).
 #   scripts/run-shot.sh [SHOT] [extra facelab_batch options]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,5 +32,6 @@ if ! landmarks "$@"; then
   "$batch" "${calibrate[@]}" --renders 96 "$@"
   landmarks "$@"
 fi
-"$batch" render "$shot" --solution "$out/landmarks/init.json" --out "$out/review" "$@"
+"$batch" solve "$shot" --out "$out/solve" --init "$out/landmarks/init.json" "$@"
+"$batch" render "$shot" --solution "$out/solve/solution.json" --out "$out/review" "$@"
 echo "run-shot: results in $out/"

@@ -26,3 +26,12 @@ facelab_add_test(test_solve_frame_ict SOURCES test_solve_frame_ict.cpp
   LIBS facelab_solve facelab_render LABELS rig)
 target_compile_definitions(test_solve_frame_ict PRIVATE FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins")
 add_dependencies(test_solve_frame_ict photometric)
+
+facelab_add_test(test_solve_loss_host SOURCES test_loss_host.cpp LIBS facelab_solve LABELS unit)
+target_compile_definitions(test_solve_loss_host PRIVATE
+  FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins" FACELAB_TEST_LOSSES="${_test_losses}")
+add_dependencies(test_solve_loss_host ${_test_loss_targets} photometric landmarks sparsity priors temporal)
+
+facelab_add_test(test_solve_sdk_example SOURCES test_sdk_example.cpp LIBS facelab_solve LABELS integration)
+target_compile_definitions(test_solve_sdk_example PRIVATE
+  FACELAB_TEST_BUILD_DIR="${PROJECT_BINARY_DIR}" FACELAB_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

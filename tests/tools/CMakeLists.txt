@@ -86,3 +86,27 @@ set_tests_properties(cli.known_actor_shot PROPERTIES LABELS "rig;integration" FI
 facelab_cli_test(cli.landmarks_init_keeps_a_known_identity 0 "keyframes solved .*identity given"
   "rig;integration" landmarks ${_init}/known_actor.json --plugin dlib68 --out ${_init}/known --init --no-overlays)
 set_tests_properties(cli.landmarks_init_keeps_a_known_identity PROPERTIES FIXTURES_REQUIRED known_actor_shot)
+
+# The solve: its refusals, then the whole policy on the init's synthetic shot (4 frames, 320x240, dlib68 init),
+# and on the two-actor shot, each actor in its own region.
+facelab_cli_test(cli.solve_explains_itself 0 "usage: facelab_batch solve" unit solve --help)
+facelab_cli_test(cli.solve_needs_an_out_folder 2 "solve needs --out DIR" unit solve ${_carphone})
+facelab_cli_test(cli.solve_albedo_update_is_checked 2 "--albedo-update: closed_form or adam" unit
+  solve ${_carphone} --out x --albedo-update newton)
+facelab_cli_test(cli.plugins_lists_the_builtin_loss_terms 0 "photometric  1.0.0  device" unit plugins)
+facelab_cli_test(cli.solve_solves_every_frame_of_the_init 0
+  "solved 4 \\(actor, frame\\) pairs.*solution.json" "rig;integration"
+  solve ${_init}/shot.json --init ${_init}/landmarks/init.json --out ${_init}/solve)
+set_tests_properties(cli.solve_solves_every_frame_of_the_init PROPERTIES FIXTURES_REQUIRED init_solution
+  FIXTURES_SETUP solve_solution)
+facelab_cli_test(cli.render_reviews_the_solve 0 "rendered 4 " "rig;integration"
+  render ${_init}/shot.json --solution ${_init}/solve/solution.json --out ${_init}/solve_review)
+set_tests_properties(cli.render_reviews_the_solve PROPERTIES FIXTURES_REQUIRED solve_solution)
+facelab_cli_test(cli.solve_resumes_after_the_last_stage 0 "resuming after stage windows" "rig;integration"
+  solve ${_init}/shot.json --init ${_init}/landmarks/init.json --out ${_init}/solve --resume)
+set_tests_properties(cli.solve_resumes_after_the_last_stage PROPERTIES FIXTURES_REQUIRED solve_solution
+  DEPENDS cli.render_reviews_the_solve)
+facelab_cli_test(cli.solve_solves_both_actors 0 "solved 8 \\(actor, frame\\) pairs" "rig;integration"
+  solve ${_two}/shot.json --init ${_two}/landmarks/init.json --out ${_two}/solve --no-windows)
+set_tests_properties(cli.solve_solves_both_actors PROPERTIES FIXTURES_REQUIRED two_actor_shot
+  DEPENDS cli.landmarks_init_solves_both_actors)

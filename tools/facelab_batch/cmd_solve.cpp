@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "arguments.h"
@@ -239,6 +240,47 @@ int run_solve(const std::vector<std::string>& args, const GlobalOptions& global)
   const PluginHost plugins;
   Plates plates(shot.plates);
 
+  // The other actors, placed by the init: their pixels in front of an actor never give it a sample.
+  struct Occluder {
+    const SolvedActor* init = nullptr;
+    std::unique_ptr<Rig> rig;
+    std::unique_ptr<RigRenderer> renderer;
+  };
+  std::vector<Occluder> occluders;
+  if (shot.actors.size() > 1)
+    for (const ActorSpec& spec : shot.actors) {
+      Occluder o;
+      o.init = init.find_actor(spec.name);
+      if (!o.init) continue;
+      RigLoadOptions load;
+      load.identity_modes = static_cast<int>(o.init->identity.size());
+      o.rig = std::make_unique<Rig>(load_rig(spec.rig, load));
+      o.renderer = std::make_unique<RigRenderer>(context, *o.rig, load.identity_modes,
+                                                 std::vector<float>(3 * std::size_t(o.rig->vertex_count), 0.5f));
+      occluders.push_back(std::move(o));
+    }
+  const auto occluder_depth = [&](const std::string& actor, int frame) {
+    std::vector<float> depth(std::size_t(shot.camera.width) * shot.camera.height, std::numeric_limits<float>::infinity());
+    for (Occluder& o : occluders) {
+      if (o.init->name == actor) continue;
+      const SolvedFrame* f = o.init->find_frame(frame);
+      if (!f || f->status != FrameStatus::kOk || !f->pose) continue;
+      RigCoefficients c;
+      c.expressions.assign(f->weights.begin(), f->weights.end());
+      c.identity.assign(o.init->identity.begin(), o.init->identity.end());
+      o.renderer->render(c, *f->pose, shot.camera, constant_light(1, 1, 1));
+      const VisibilityBuffer& v = o.renderer->visibility();
+      for (int y = v.region.y0; y < v.region.y1; ++y)
+        for (int x = v.region.x0; x < v.region.x1; ++x) {
+          const std::size_t i = std::size_t(y - v.region.y0) * v.region.width() + (x - v.region.x0);
+          if (v.triangle[i] < 0) continue;
+          float& d = depth[std::size_t(y) * shot.camera.width + x];
+          d = std::min(d, v.depth[i]);
+        }
+    }
+    return depth;
+  };
+
   Solution solution;
   solution.shot = relative_to(shot.file, out);
   solution.camera = shot.camera;
@@ -299,6 +341,7 @@ int run_solve(const std::vector<std::string>& args, const GlobalOptions& global)
     inputs.solve_identity = spec.identity == "unknown";
     inputs.solve_albedo = !known_albedo && !(resumed && spec.identity != "unknown" && spec.identity != "rig");
     inputs.plate = [&plates](int frame) -> const Image& { return plates.frame(frame); };
+    if (!occluders.empty()) inputs.occluders = [&, name = spec.name](int frame) { return occluder_depth(name, frame); };
     std::unique_ptr<LandmarkInitializer> initializer;
     if (landmarks) {
       const LandmarkDetectorInfo& detector = plugins.landmark_detector(landmarks->producer.plugin);
@@ -319,6 +362,7 @@ int run_solve(const std::vector<std::string>& args, const GlobalOptions& global)
     }
 
     ActorSolver solver(context, plugins, policy, inputs);
+    const ActorState initial = state;
     // The rate from the frames tracked so far: the first call starts the clock (the keyframes came before).
     std::chrono::steady_clock::time_point first_frame;
     const auto progress = [&](int done, int total) {
@@ -340,6 +384,23 @@ int run_solve(const std::vector<std::string>& args, const GlobalOptions& global)
                 << " iterations, " << std::setprecision(3) << r.seconds << " s\n";
       for (const std::string& line : r.gradient_checks) std::cout << "    gradient check: " << line << "\n";
     }
+    // How much the solve explains beyond the landmark init: the photometric RMS in the face of the init's pose
+    // and weights, seen with the solved identity, albedo and light, against the solve's.
+    ActorState init_geometry = state;
+    double rms_init = 0, rms_solve = 0;
+    int measured = 0;
+    for (std::size_t i = 0; i < state.frames.size(); ++i) {
+      if (state.frames[i].status != FrameStatus::kOk || initial.frames[i].status != FrameStatus::kOk) continue;
+      init_geometry.frames[i].pose = initial.frames[i].pose;
+      init_geometry.frames[i].weights = initial.frames[i].weights;
+      rms_init += solver.photometric_rms(init_geometry, static_cast<int>(i));
+      rms_solve += state.frames[i].photometric_rms;
+      ++measured;
+    }
+    if (measured > 0)
+      std::cout << "  " << spec.name << ": photometric RMS in the face over " << measured << " frames: landmark init "
+                << std::setprecision(4) << rms_init / measured << ", solve " << rms_solve / measured << " (ratio "
+                << std::setprecision(3) << rms_solve / rms_init << ")\n";
     const std::string albedo = spec.name + ".albedo.exr";
     write_vertex_albedo(out / albedo, state.albedo);
     solution.actors.push_back(solved_actor(spec, rig, state, out, albedo));

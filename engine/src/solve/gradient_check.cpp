@@ -133,7 +133,7 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
   std::vector<Block> blocks;
   if (layout.pose) {
     blocks.push_back({"pose rotation", 0, 3, 2e-4});
-    blocks.push_back({"pose translation", 3, 3, 2e-2});
+    blocks.push_back({"pose translation", 3, 3, 5e-3});
   }
   if (layout.weights) blocks.push_back({"weights", layout.weights_offset(), layout.expression_count, 5e-3});
   if (layout.light) blocks.push_back({"light", layout.light_offset(), 27, 2e-2});

@@ -137,7 +137,7 @@ SolvePolicy SolvePolicy::defaults() {
   // the landmarks' per point in units of sigma_px, so the image decides once it is close.
   p.terms = json::Value::parse(R"({
     "photometric": {"weight": 1.0, "robust": {"kind": "huber", "scale": 0.05}},
-    "landmarks": {"weight": 0.0005, "sigma_px": 3.0, "min_confidence": 0.3, "robust": {"kind": "huber", "scale": 2.0}},
+    "landmarks": {"weight": 0.00005, "sigma_px": 3.0, "min_confidence": 0.3, "robust": {"kind": "huber", "scale": 2.0}},
     "sparsity": {"weight": 0.002, "epsilon": 0.02},
     "priors": {"identity": 0.002, "light": 0.001, "light_change": 0.05},
     "temporal": {"pose": 2.0, "weights": 0.2}

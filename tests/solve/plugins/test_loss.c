@@ -37,6 +37,7 @@
 #define TEST_AS_TEXT(...) #__VA_ARGS__
 TEST_SAMPLE_SOURCE(TEST_AS_CODE)
 
+#ifndef TEST_NO_REGISTER
 #ifdef TEST_BROKEN_SOURCE
 static const char kSource[] = "this is not OpenCL C;";
 #else
@@ -61,6 +62,8 @@ static int host_sample(const facelab_sample* s, const float* p, float* r, facela
 static const facelab_loss_term kTerm = {sizeof(facelab_loss_term), "test_wrong", "0.1.0", "test term",
                                         FACELAB_LOSS_DEVICE, FACELAB_BLOCK_POSE | FACELAB_BLOCK_WEIGHTS | FACELAB_BLOCK_LIGHT,
                                         NULL, create, destroy, source, host_sample, NULL, NULL, NULL};
+
+#endif
 
 FACELAB_PLUGIN_EXPORT uint32_t facelab_plugin_abi_version(void) {
   return ((uint32_t)TEST_ABI_MAJOR << 16) | FACELAB_PLUGIN_ABI_MINOR;

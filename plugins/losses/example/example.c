@@ -5,8 +5,9 @@
 #include <stddef.h>
 #include <stdlib.h>
 
-#include "example_sample.h"
 #include "facelab/plugin/loss.h"
+/* After loss.h: the per-sample function uses its types and macros (the engine prepends them on the device). */
+#include "example_sample.h"
 
 extern const char facelab_loss_source[]; /* example_sample.h's text, from facelab_embed_loss_source */
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "facelab/solve.h"
 #include "frame_fixture.h"
@@ -85,6 +86,45 @@ TEST_F(SolveFrameIct, PhotometricAndSparsityBringAPerturbedFrameTowardTheTruth) 
     EXPECT_LE(w, 1.0);
   }
   EXPECT_LE(f.weights[frame_.rig->expression_index("mouthClose")], f.weights[frame_.rig->expression_index("jawOpen")]);
+}
+
+TEST_F(SolveFrameIct, NanPlatePixelsAreLeftOutAndDoNotPoisonTheSolve) {
+  // A 24×24 hole of NaN over the face (a broken pixel region of a plate).
+  const int cx = frame_.camera.width / 2, cy = frame_.camera.height / 2;
+  for (int y = cy - 12; y < cy + 12; ++y)
+    for (int x = cx - 12; x < cx + 12; ++x)
+      for (int c = 0; c < 3; ++c) frame_.plate.pixel(x, y)[c] = std::numeric_limits<float>::quiet_NaN();
+  ActorSolver solver(frame_.context, host_, photometric_only(), inputs());
+  ActorState state = start(1.0);
+  const StageReport r = solver.track(state, 0);
+  const double rotation = rotation_difference_deg(state.frames[0].pose, frame_.truth.pose);
+  std::printf("with a NaN hole: cost %.4g -> %.4g, rotation %.3f deg\n", r.cost_before, r.cost_after, rotation);
+  EXPECT_TRUE(std::isfinite(r.cost_after));
+  EXPECT_LT(r.cost_after, 0.05 * r.cost_before);
+  EXPECT_LT(rotation, 0.5);
+}
+
+TEST_F(SolveFrameIct, AFrameWithoutAFaceKeepsItsStatusAndTheOthersAreSolved) {
+  SolvePolicy policy = photometric_only();
+  policy.stages.resize(1);  // light only on the keyframe: this test is about the frame statuses
+  policy.window = 0;
+  ActorSolver solver(frame_.context, host_, policy, inputs());
+  ActorState state = start(0.5);
+  ActorFrame empty;
+  empty.frame = 2;
+  empty.status = FrameStatus::kNoFace;
+  empty.weights.assign(frame_.rig->expression_count(), 0.0);
+  state.frames.push_back(empty);
+  state.frames.push_back(state.frames[0]);
+  state.frames[2].frame = 3;
+  state.keyframes.clear();
+  solver.run(state);
+  EXPECT_EQ(state.frames[1].status, FrameStatus::kNoFace);
+  EXPECT_FALSE(state.frames[1].tracked);
+  EXPECT_EQ(state.frames[0].status, FrameStatus::kOk);
+  EXPECT_EQ(state.frames[2].status, FrameStatus::kOk);
+  EXPECT_TRUE(state.frames[0].tracked && state.frames[2].tracked);
+  EXPECT_GT(state.frames[2].photometric_rms, 0.0);
 }
 
 }  // namespace

@@ -149,7 +149,7 @@ int run(int argc, char** argv) {
   }
 
   // Tracking frames through FaceFinder: a 96 px face moving a few px per frame over 40 frames.
-  double tracking_ms = 0;
+  double tracking_ms = 0, tracking_baseline_ms = 0;
   {
     LandmarkDetector detector(host, "mediapipe478");
     FaceFinder finder(detector, {});
@@ -169,6 +169,31 @@ int run(int argc, char** argv) {
     }
     const Timing t = summarise(samples);
     tracking_ms = t.median_ms;
+    // The baseline in the same run: tracking mode alone (what every tracking frame cost before, without the
+    // whole-frame detector call facelab_batch landmarks made on each frame).
+    std::vector<double> baseline;
+    double baseline_cpu = 0;
+    {
+      test::RgbPlate plate = test::textured_background(kWidth, kHeight, 21);
+      boxes.clear();
+      boxes.push_back(test::paste_face(plate, photos[1], kPhotos[1].box, 96, 900, 500, 0));
+      const FaceBox box{boxes[0][0], boxes[0][1], boxes[0][2], boxes[0][3], 1};
+      std::vector<float> previous = detector.predict(view(plate), box).points;
+      for (int i = 0; i < 20; ++i) {
+        const Stopwatch s;
+        const double cpu_before = cpu_ms();
+        previous = detector.predict(view(plate), box, &previous).points;
+        baseline.push_back(s.elapsed_ms());
+        baseline_cpu += cpu_ms() - cpu_before;
+      }
+    }
+    const Timing base = summarise(baseline);
+    tracking_baseline_ms = base.median_ms;
+    report.add_row({{"case", "tracking_mode_predict_alone"},
+                    {"plugin", "mediapipe478"},
+                    {"ms_per_frame", base.median_ms},
+                    {"min_ms", base.min_ms},
+                    {"cpu_ms_per_frame", baseline_cpu / 20}});
     report.add_row({{"case", "face_finder_tracking_frames"},
                     {"plugin", "mediapipe478"},
                     {"ms_per_frame", t.median_ms},
@@ -219,7 +244,8 @@ int run(int argc, char** argv) {
              "min_face_px 100000 (only its 128 px letterbox, as before multi-scale search), every_scale = the "
              "default config, hint_region = one detect on a square 3.2x the face box around it (FaceFinder's "
              "region); tracking frames: FaceFinder on a 96 px face moving 2-4 px per frame, frames 2-40 but "
-             "31 (its periodic whole-frame search); recall: 18 faces of one width per plate, 2 plates, a face "
+             "31 (its periodic whole-frame search), against tracking_mode_predict_alone (predict from the previous "
+             "points, 20 calls on one frame: the baseline of the same run); recall: 18 faces of one width per plate, 2 plates, a face "
              "found when a box lies within 20% of its width (centre and width)");
   report.set("load_average_1min", {{"before", load_before}, {"after", load_after}});
   report.set("targets", {{"every_scale_ms_per_1080p_frame_at_most", kEveryScaleTargetMs},
@@ -231,6 +257,8 @@ int run(int argc, char** argv) {
                          {"hint_region_detect_ms", hint_ms},
                          {"tracking_frame_ms_at_most", kTrackingTodayMs},
                          {"tracking_frame_ms", tracking_ms},
+                         {"tracking_mode_predict_alone_ms_same_run", tracking_baseline_ms},
+                         {"tracking_frame_over_predict_alone", tracking_ms / tracking_baseline_ms},
                          {"tracking_met", tracking_ms <= kTrackingTodayMs}});
   report.print_table({"case", "plugin", "ms_per_frame", "cpu_ms_per_frame", "faces_found", "face_width_px",
                       "blur_sigma_px", "recall_every_scale", "false_positives_every_scale", "recall_whole_frame"});

@@ -131,8 +131,13 @@ class ActorSolver {
   // Photometric RMS (linear RGB) of one frame at its state, over `level`'s samples.
   double photometric_rms(const ActorState& state, int index, int level = 0);
 
+  // Where the solve's time goes, summed over the calls so far (ms), the parts disjoint: render — rig evaluation,
+  // normals, rasterisation and sample draw of each linearisation; linearize — its device kernels (profiling
+  // events); reduction — their host side (sample uploads, read back, the combine in double); combine — the frames'
+  // equations mapped into the problem's, the albedo gather and the host terms; step — the damped solves; cost —
+  // the cost evaluations, their rig evaluations included.
   struct Timings {
-    double render_ms = 0, linearize_ms = 0, reduction_ms = 0, step_ms = 0, cost_ms = 0;
+    double render_ms = 0, linearize_ms = 0, reduction_ms = 0, combine_ms = 0, step_ms = 0, cost_ms = 0;
     int linearizations = 0, cost_evaluations = 0;
   };
   const Timings& timings() const;

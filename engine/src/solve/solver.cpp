@@ -419,7 +419,7 @@ struct ActorSolver::Impl {
       if (in.landmarks && s.index < static_cast<int>(in.observations.size()))
         s.points = in.landmarks->point_models(f.pose, f.weights);
     }
-    timings.render_ms += ms_since(start);
+    if (draw) timings.render_ms += ms_since(start);  // else the cost evaluation's, counted in cost_ms
   }
 
   void load_samples(DeviceTermKernel& kernel, const FrameSlot& s) {
@@ -644,13 +644,14 @@ struct ActorSolver::Impl {
           ColumnTable::build(layout, coupling, coupling.parameters(state.frames[s.index].weights));
       for (std::size_t t = 0; t < kernels.size(); ++t) {
         DeviceTermKernel& kernel = *kernels[t];
-        load_samples(kernel, s);
         const auto start = Clock::now();
+        load_samples(kernel, s);
         const NormalEquations eq =
             kernel.linearize(device.inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index)), table);
         timings.linearize_ms += kernel.last_kernel_ms();
         timings.reduction_ms += ms_since(start) - kernel.last_kernel_ms();
         ++timings.linearizations;
+        const auto combine_start = Clock::now();
         if (eq.residuals < 1.5 * s.samples.count() && s.samples.count() > 0)
           log::warning("solve: frame ", state.frames[s.index].frame, ": ", device_terms[t]->name(), " used ",
                        eq.residuals, " of ", 3 * s.samples.count(), " residuals (NaN plate pixels or off-plate samples)");
@@ -663,9 +664,12 @@ struct ActorSolver::Impl {
           const AlbedoGradient g = kernel.albedo_gradient(rig.vertex_count);
           for (std::size_t k = 0; k < g.size(); ++k) lin.albedo[k] += g[k];
         }
+        timings.combine_ms += ms_since(combine_start);
       }
     }
+    const auto start = Clock::now();
     lin.cost += host_cost(p, state, &lin);
+    timings.combine_ms += ms_since(start);
     return lin;
   }
 
@@ -736,7 +740,7 @@ struct ActorSolver::Impl {
       report.cost_after = lin.cost;
       if (policy.check_gradients && it == 0) gradient_checks(p, state, report);
       const std::vector<double> x = gather(p, state);
-      const auto start = Clock::now();
+      auto start = Clock::now();
       // Free columns: not held at a bound by a gradient that pushes outward.
       std::vector<int> free;
       for (int c = 0; c < p.columns; ++c) {
@@ -756,6 +760,7 @@ struct ActorSolver::Impl {
       double trial_cost = lin.cost;
       ActorState trial = state;
       for (int attempt = 0; attempt < 8 && n > 0; ++attempt) {
+        if (attempt > 0) start = Clock::now();  // the previous attempt's cost evaluation is in cost_ms
         Eigen::MatrixXd damped = h;
         damped.diagonal().array() += mu;
         const Eigen::LDLT<Eigen::MatrixXd> ldlt(damped);

@@ -110,3 +110,18 @@ facelab_cli_test(cli.solve_solves_both_actors 0 "solved 8 \\(actor, frame\\) pai
   solve ${_two}/shot.json --init ${_two}/landmarks/init.json --out ${_two}/solve --no-windows)
 set_tests_properties(cli.solve_solves_both_actors PROPERTIES FIXTURES_REQUIRED two_actor_shot
   DEPENDS cli.landmarks_init_solves_both_actors)
+
+# Convergence of the solve on a synthetic shot (24 frames, 640x480, known actor, mediapipe478 init): it must
+# improve on the init; its bounds are in the script, at 1.5x what was measured.
+if(FACELAB_BUILD_BENCH)  # the scorer is a benchmark tool (bench/score)
+  add_test(NAME cli.solve_converges_on_a_synthetic_shot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_synth_accuracy.sh
+    ${_batch} $<TARGET_FILE:bench_score> ${FACELAB_TEST_RIG} ${PROJECT_BINARY_DIR}/test-out/solve_synth)
+  set_tests_properties(cli.solve_converges_on_a_synthetic_shot PROPERTIES LABELS "rig;integration"
+    ENVIRONMENT "${FACELAB_TEST_ENVIRONMENT}" ENVIRONMENT_MODIFICATION
+    "FACELAB_CACHE=set:${PROJECT_BINARY_DIR}/test-out/solve_synth_cache")
+endif()
+add_test(NAME cli.solve_improves_on_the_init_on_carphone COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_carphone.sh
+  ${_batch} ${FACELAB_TEST_RIG} ${_carphone} ${PROJECT_BINARY_DIR}/test-out/solve_carphone)
+set_tests_properties(cli.solve_improves_on_the_init_on_carphone PROPERTIES LABELS "rig;integration"
+  ENVIRONMENT "${FACELAB_TEST_ENVIRONMENT}" ENVIRONMENT_MODIFICATION
+  "FACELAB_CACHE=set:${PROJECT_BINARY_DIR}/test-out/solve_carphone_cache")

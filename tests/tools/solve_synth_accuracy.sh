@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# solve_synth_accuracy.sh BATCH SCORE RIG OUT: the solve's convergence on a synthetic shot (FaceLab's own image
+# model, 50 identity modes, so the rig can match it exactly), 24 frames at 640x480, a known actor (the truth's
+# identity and albedo), starting from the landmark init with mediapipe478 (its embedding calibrated on 24
+# renders into this test's cache). Passes when the solve improves on the init in reprojection, rotation and
+# weight MAE, and stays within the bounds below: 1.5x what this code measured (see the issue 11 note), which
+# are not yet issue 11's targets (0.5 mm, 0.2 px, 0.02).
+set -euo pipefail
+batch=$1 score=$2 rig=$3 out=$4
+rm -rf "$out"
+"$batch" -q synth --rig "$rig" --out "$out/shot" --frames 24 --size 640x480 --identity-modes 50
+sed -E 's|"identity": *"unknown"|"identity": "gt.json"|' "$out/shot/shot.json" >"$out/shot/known.json"
+"$batch" -q rig calibrate-landmarks "$rig" --plugin mediapipe478 --renders 24 >/dev/null
+"$batch" -q solve "$out/shot/known.json" --out "$out/solve" --plugin mediapipe478
+"$score" --truth "$out/shot/gt.json" --json "$out/score.json" init="$out/solve/landmarks/init.json" \
+  solve="$out/solve/solution.json"
+python3 - "$out/score.json" <<'PY'
+import json, sys
+doc = json.load(open(sys.argv[1]))
+def find(node, label):
+    # The scorer's report (facelab.accuracy/1): per solution label, its actors' figures.
+    for s in doc["scores"]:
+        if s["label"] == label:
+            return s["actors"][0]
+    raise SystemExit("no solution " + label)
+init, solve = find(doc, "init"), find(doc, "solve")
+# Measured (AMD EPYC, 2 cores, PoCL): init 3.22 px, 3.62 deg, MAE 0.116, 1.04 mm aligned; solve 1.39 px, 1.52 deg,
+# MAE 0.045, 0.57 mm aligned (5.3 mm before alignment: the depth is 5.6 mm off).
+bounds = {"reprojection_px": 2.1, "rotation_deg": 2.3, "weight_mae": 0.068, "aligned_mm": 0.86}
+failed = []
+for key in ("reprojection_px", "rotation_deg", "weight_mae"):
+    if not solve[key] < init[key]:
+        failed.append(f"{key}: the solve ({solve[key]:.4g}) does not improve on the init ({init[key]:.4g})")
+for key, bound in bounds.items():
+    print(f"{key}: init {init[key]:.4g}, solve {solve[key]:.4g} (bound {bound})")
+    if not solve[key] <= bound:
+        failed.append(f"{key}: {solve[key]:.4g} > {bound}")
+if failed:
+    print("\n".join(failed))
+    sys.exit(1)
+PY

@@ -193,19 +193,20 @@ def compare(current, previous):
                     continue
                 verdicts = []
                 for key, _, digits, better in METRICS:
-                    a, b = m.get(key), pa.get(key)
-                    if a is None or b is None:
+                    now, before = m.get(key), pa.get(key)
+                    if now is None or before is None:
                         continue
+                    # Compared as shown: a change below the table's last digit is no change.
+                    a, b = round(now, digits), round(before, digits)
                     if better.startswith("truth:"):
-                        ref = m.get(better.split(":")[1])
-                        if ref is None:
+                        ref_key = better.split(":")[1]
+                        if m.get(ref_key) is None or pa.get(ref_key) is None:
                             continue
-                        a, b = abs(a - ref), abs(b - pa.get(better.split(":")[1], ref))
-                    tol = 0.5 * 10 ** -digits
-                    if abs(a - b) <= tol:
+                        a, b = abs(a - round(m[ref_key], digits)), abs(b - round(pa[ref_key], digits))
+                    if a == b:
                         continue
                     good = (a > b) if better == "high" else (a < b)
-                    verdicts.append(f"{key} {'better' if good else 'worse'} ({fmt(b, digits)} → {fmt(m.get(key), digits)})")
+                    verdicts.append(f"{key} {'better' if good else 'worse'} ({fmt(before, digits)} → {fmt(now, digits)})")
                 lines.append(f"- {case} / {method} / {actor}: " + ("; ".join(verdicts) if verdicts else "unchanged"))
     return lines
 

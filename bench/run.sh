@@ -76,6 +76,23 @@ for name in "${cases[@]}"; do
     t3=$(date +%s.%N)
     solutions=("facelab=$out/solve/solution.json" "${solutions[@]}")
     timing+=(--seconds "facelab=$(seconds "$t2" "$t3" "$frames")")
+    # Stage ablations on the cases with targets: the same solve without one term (the shot's solve.terms
+    # entry set to null). The variant shot sits beside the original, whose plate paths are relative to it.
+    if [ "$name" = frontal ] || [ "$name" = profile ]; then
+      for term in sparsity temporal; do
+        variant=$case_dir/shot.no_$term.json
+        "$python" -c 'import json, sys
+d = json.load(open(sys.argv[1])); d.setdefault("solve", {}).setdefault("terms", {})[sys.argv[2]] = None
+json.dump(d, open(sys.argv[3], "w"), indent=2)' "$case_dir/shot.json" "$term" "$variant"
+        echo "== $name: solve without $term"
+        t4=$(date +%s.%N)
+        nice -n 10 "$batch" solve "$variant" --init "$out/landmarks/init.json" --out "$out/solve-no_$term" \
+          > "$out/solve-no_$term.log" 2>&1 || { tail -n 5 "$out/solve-no_$term.log"; exit 1; }
+        t5=$(date +%s.%N)
+        solutions+=("facelab-no_$term=$out/solve-no_$term/solution.json")
+        timing+=(--seconds "facelab-no_$term=$(seconds "$t4" "$t5" "$frames")")
+      done
+    fi
   fi
   echo "== $name: peer"
   peer_s=$("$python" bench/peer/mediapipe_peer.py --shot "$case_dir/shot.json" --landmarks "$out/landmarks/landmarks.json" \

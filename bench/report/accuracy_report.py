@@ -246,8 +246,13 @@ def main():
                                  "render_s_per_frame": meta["render_s_per_frame"], "spec": meta["case"],
                                  "methods": methods}
         labels = [l for l in ORDER if l in methods] + [l for l in methods if l not in ORDER]
-        solutions = {l: run_dir / ("solve/solution.json" if l == "facelab" else "landmarks/init.json" if l == "init"
-                                   else "peer.json") for l in labels if not l.startswith("floor")}
+        def solution_file(label):
+            if label == "facelab":
+                return run_dir / "solve/solution.json"
+            if label.startswith("facelab-"):  # a stage ablation: solve-<what>/
+                return run_dir / f"solve-{label[len('facelab-'):]}/solution.json"
+            return run_dir / ("landmarks/init.json" if label == "init" else "peer.json")
+        solutions = {l: solution_file(l) for l in labels if not l.startswith("floor") and "-no_" not in l}
         plot_errors(case, score, plots / f"errors-{case}.png")
         plot_weights(case, case_dir, run_dir, solutions, plots / f"weights-{case}.png")
         best = next(s for s in score["scores"] if s["label"] == labels[0])
@@ -297,6 +302,11 @@ def main():
         md += ["`facelab_batch solve` is not in this build: the solve's column and its stage ablations "
                "(landmark init only; full solve without sparsity; without the temporal term; without Embree "
                "visibility) are left for the run after it lands. The `init` column is the first ablation.", ""]
+    else:
+        md += ["Stage ablations: `init` is the landmark init alone; on frontal and profile, `facelab-no_sparsity` "
+               "and `facelab-no_temporal` are the same solve with that term dropped (the shot's "
+               "`solve.terms.<term>` set to null). The ablation without Embree visibility (back-face culling "
+               "instead) needs a solve switch that does not exist yet.", ""]
     md += md_cases
     md += ["## Error on the face", "", f"![heat-map]({stem}/heat-map.png)", ""]
     if sheet:

@@ -10,7 +10,7 @@ packages=(
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libembree-dev libopencv-dev libopenmesh-dev libopenimageio-dev openimageio-tools libopenexr-dev
   libceres-dev libeigen3-dev libtbb-dev libglfw3-dev libimgui-dev libgtest-dev libgmock-dev
-  libdlib-dev libdlib-data nlohmann-json3-dev xvfb xauth ffmpeg python3
+  libdlib-dev libdlib-data nlohmann-json3-dev xvfb xauth ffmpeg python3 python3-venv ccache
 )
 
 missing=()

@@ -35,3 +35,7 @@ add_dependencies(test_solve_loss_host ${_test_loss_targets} photometric landmark
 facelab_add_test(test_solve_sdk_example SOURCES test_sdk_example.cpp LIBS facelab_solve LABELS integration)
 target_compile_definitions(test_solve_sdk_example PRIVATE
   FACELAB_TEST_BUILD_DIR="${PROJECT_BINARY_DIR}" FACELAB_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+facelab_add_test(test_solve_host_terms SOURCES test_host_terms.cpp LIBS facelab_solve LABELS unit)
+target_compile_definitions(test_solve_host_terms PRIVATE FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins")
+add_dependencies(test_solve_host_terms sparsity priors temporal)

@@ -9,13 +9,16 @@
       local memory, scaled by √(λ·w) with w the IRLS weight at this linearisation;
    2. the work-group fills the chunk's rows, one (sample, column) pair per work-item (a weights or identity column
       reads the three vertices' shape deltas);
-   3. each work-item adds the chunk's rows into the entries of JᵀWJ it owns (entry e = lid + k·FL_GROUP_SIZE of
-      the upper triangle, in the host's table) and into JᵀWr.
+   3. each work-item adds the chunk's rows into the entries of JᵀWJ it owns and into JᵀWr: segment
+      e = lid + k·FL_GROUP_SIZE of the host's table, FL_SEGMENT consecutive entries (i, j0..j0+FL_SEGMENT−1) of one
+      row of the upper triangle, so that per row of the chunk it reads rows[row][i] once and a contiguous run of
+      rows[row][j] (a CPU's vector loads; FL_SEGMENT 1 is one entry per work-item, for a GPU's local memory
+      banks). Each entry is the same ordered sum either way, so the result does not depend on FL_SEGMENT.
    The partials are float sums over at most samples_per_group samples in a fixed order; the host combines them in
    double in group order, so a device and work size give the same result on every run.
 
-   Built per term and column count with -D FL_COLUMNS, FL_GROUP_SIZE, FL_CHUNK, FL_ENTRIES_PER_ITEM,
-   FL_GRADIENT_PER_ITEM and FACELAB_LOSS_SAMPLE (the plugin's <name>_sample), whose source the host puts at the
+   Built per term and column count with -D FL_COLUMNS, FL_GROUP_SIZE, FL_CHUNK, FL_SEGMENT, FL_SEGMENTS,
+   FL_SEGMENTS_PER_ITEM, FL_GRADIENT_PER_ITEM and FACELAB_LOSS_SAMPLE (the plugin's <name>_sample), whose source the host puts at the
    marker below. */
 #pragma OPENCL FP_CONTRACT OFF
 
@@ -25,6 +28,8 @@
 
 #define FL_ROWS (FL_CHUNK * FACELAB_SAMPLE_MAX_RESIDUALS)
 #define FL_ENTRIES ((FL_COLUMNS * (FL_COLUMNS + 1)) / 2)
+/* A segment may run past the last column into zeros: rows are padded by FL_SEGMENT − 1 columns. */
+#define FL_ROW_STRIDE (FL_COLUMNS + FL_SEGMENT - 1)
 
 /* Evaluates sample `s` and writes its residuals (scaled by √(λw)) and row headers for rows row0.. of the chunk;
    rows beyond the term's residual count, and every row of a sample that is not usable (behind the camera, a
@@ -85,12 +90,12 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
     __global const int* sample_triangles, __global const float* sample_barycentrics, int sample_count,
     int samples_per_group, __global const int* triangles, __global const float* camera_positions,
     __global const float* normals, __global const float* albedo, __global const float* deltas, int shape_stride,
-    __global const int* column_table, __global const float* column_coefficients, __global const int* entry_table,
+    __global const int* column_table, __global const float* column_coefficients, __global const int* segment_table,
     __constant float* frame_constants, __constant float* light_coefficients, __constant float* params,
     __global const float* plate, int4 plate_window, int robust_kind, float robust_scale, float term_weight,
     __global float* partial_hessian, __global float* partial_gradient, __global float* partial_cost,
     __global float* sample_albedo) {
-  __local float rows[FL_ROWS][FL_COLUMNS];
+  __local float rows[FL_ROWS][FL_ROW_STRIDE];
   __local float residual[FL_ROWS];
   __local float g[FL_ROWS][3];
   __local float rotation[FL_ROWS][3];
@@ -109,8 +114,13 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
   for (int i = 0; i < FACELAB_SAMPLE_LIGHT; ++i) light[i] = light_coefficients[i];
   const int window[4] = {plate_window.s0, plate_window.s1, plate_window.s2, plate_window.s3};
 
-  float hessian[FL_ENTRIES_PER_ITEM], gradient[FL_GRADIENT_PER_ITEM];
-  for (int k = 0; k < FL_ENTRIES_PER_ITEM; ++k) hessian[k] = 0.0f;
+  float hessian[FL_SEGMENTS_PER_ITEM][FL_SEGMENT], gradient[FL_GRADIENT_PER_ITEM];
+  for (int k = 0; k < FL_SEGMENTS_PER_ITEM; ++k)
+    for (int t = 0; t < FL_SEGMENT; ++t) hessian[k][t] = 0.0f;
+#if FL_SEGMENT > 1
+  for (int item = lid; item < FL_ROWS * (FL_SEGMENT - 1); item += FL_GROUP_SIZE)
+    rows[item / (FL_SEGMENT - 1)][FL_COLUMNS + item % (FL_SEGMENT - 1)] = 0.0f;
+#endif
   for (int k = 0; k < FL_GRADIENT_PER_ITEM; ++k) gradient[k] = 0.0f;
   float cost = 0.0f, residual_count = 0.0f;
 
@@ -171,13 +181,17 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 
-    for (int k = 0; k < FL_ENTRIES_PER_ITEM; ++k) {
+    for (int k = 0; k < FL_SEGMENTS_PER_ITEM; ++k) {
       const int e = lid + k * FL_GROUP_SIZE;
-      if (e < FL_ENTRIES) {
-        const int i = entry_table[2 * e], j = entry_table[2 * e + 1];
-        float sum = 0.0f;
-        for (int row = 0; row < FL_ROWS; ++row) sum = sum + rows[row][i] * rows[row][j];
-        hessian[k] = hessian[k] + sum;
+      if (e < FL_SEGMENTS) {
+        const int i = segment_table[2 * e], j = segment_table[2 * e + 1];
+        float sum[FL_SEGMENT];
+        for (int t = 0; t < FL_SEGMENT; ++t) sum[t] = 0.0f;
+        for (int row = 0; row < FL_ROWS; ++row) {
+          const float a = rows[row][i];
+          for (int t = 0; t < FL_SEGMENT; ++t) sum[t] = sum[t] + a * rows[row][j + t];
+        }
+        for (int t = 0; t < FL_SEGMENT; ++t) hessian[k][t] = hessian[k][t] + sum[t];
       }
     }
     for (int k = 0; k < FL_GRADIENT_PER_ITEM; ++k) {
@@ -196,9 +210,15 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
     barrier(CLK_LOCAL_MEM_FENCE);
   }
 
-  for (int k = 0; k < FL_ENTRIES_PER_ITEM; ++k) {
+  for (int k = 0; k < FL_SEGMENTS_PER_ITEM; ++k) {
     const int e = lid + k * FL_GROUP_SIZE;
-    if (e < FL_ENTRIES) partial_hessian[(long)group * FL_ENTRIES + e] = hessian[k];
+    if (e < FL_SEGMENTS) {
+      const int i = segment_table[2 * e], j = segment_table[2 * e + 1];
+      /* Entry (i, j) of the row-major upper triangle: the rows before i hold i·P − i(i−1)/2 entries. */
+      const int row_start = i * FL_COLUMNS - (i * (i - 1)) / 2 - i;
+      for (int t = 0; t < FL_SEGMENT && j + t < FL_COLUMNS; ++t)
+        partial_hessian[(long)group * FL_ENTRIES + row_start + j + t] = hessian[k][t];
+    }
   }
   for (int k = 0; k < FL_GRADIENT_PER_ITEM; ++k) {
     const int column = lid + k * FL_GROUP_SIZE;

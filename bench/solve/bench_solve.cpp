@@ -141,7 +141,7 @@ json::Value bench_tracking(compute::Context& context, const PluginHost& host, co
   state.light = light;
   // A first frame outside the timing: it builds the kernels for this column count.
   solver.track(state, 0);
-  std::vector<double> total, render, kernel, reduction, combine, step, cost, iterations, linearizations, costs,
+  std::vector<double> total, render, kernel, reduction, combine, step, cost, other, iterations, linearizations, costs,
       rotation_after;
   for (int i = 1; i <= tracked && i < static_cast<int>(scene.truth.size()); ++i) {
     const ActorSolver::Timings before = solver.timings();
@@ -157,10 +157,10 @@ json::Value bench_tracking(compute::Context& context, const PluginHost& host, co
     iterations.push_back(r.iterations);
     linearizations.push_back(d.linearizations);
     costs.push_back(d.cost_evaluations);
+    other.push_back(1000 * r.seconds - (d.render_ms + d.linearize_ms + d.reduction_ms + d.combine_ms + d.step_ms + d.cost_ms));
     rotation_after.push_back(rotation_difference_deg(state.frames[i].pose, scene.truth[i].pose));
   }
-  const double s = median(total), accounted = (median(render) + median(kernel) + median(reduction) +
-                                               median(combine) + median(step) + median(cost)) / 1000;
+  const double s = median(total);
   return {{"frames_timed", static_cast<int>(total.size())},
           {"seconds_per_frame", s},
           {"seconds_per_frame_min", *std::min_element(total.begin(), total.end())},
@@ -170,7 +170,7 @@ json::Value bench_tracking(compute::Context& context, const PluginHost& host, co
           {"combine_ms", median(combine)},
           {"step_ms", median(step)},
           {"cost_ms", median(cost)},
-          {"other_ms", 1000 * (s - accounted)},
+          {"other_ms", median(other)},
           {"iterations", median(iterations)},
           {"linearizations", median(linearizations)},
           {"cost_evaluations", median(costs)},
@@ -208,7 +208,7 @@ json::Value bench_keyframes(compute::Context& context, const PluginHost& host, c
 // rotation, then 3 per row).
 json::Value bench_kernel(compute::Context& context, const PluginHost& host, const Rig& rig, const Scene& scene,
                          const std::vector<float>& albedo, const std::vector<double>& identity, const ShLight& light,
-                         bool with_identity, int runs, double fma_gflops) {
+                         bool with_identity, int segment, int runs, NormalEquations& result) {
   const LossTerm term(host, "photometric", json::Value::parse(R"({"robust": {"kind": "huber", "scale": 0.05}})"));
   DeviceRig device(context, rig, kIdentityModes);
   device.set_albedo(albedo);
@@ -226,7 +226,7 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
   layout.expression_count = rig.expression_count();
   layout.identity_modes = kIdentityModes;
   const ColumnTable table = ColumnTable::build(layout, coupling, coupling.parameters(start.weights));
-  DeviceTermKernel kernel(context, term);
+  DeviceTermKernel kernel(context, term, segment);
   kernel.set_samples(samples, rig.triangles, rig.vertex_count);
   kernel.set_plate(window);
   const DeviceFrameInputs in = device.inputs(start.pose, scene.camera, start.light);
@@ -288,6 +288,7 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
   }
   const double reduction_flops = 2.0 * rows * (entries + n);
   const double flops = reduction_flops + fill_per_sample * double(chunks) * chunk;
+  result = first;
   const double ms = median(kernel_ms);
   const double gflops = flops / (ms * 1e6);
   return {{"columns", n},
@@ -295,6 +296,7 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
           {"residuals", first.residuals},
           {"work_groups", groups},
           {"group_size", kernel.group_size()},
+          {"segment", kernel.segment()},
           {"samples_per_group", kernel.samples_per_group()},
           {"kernel_ms", ms},
           {"kernel_min_ms", *std::min_element(kernel_ms.begin(), kernel_ms.end())},
@@ -305,7 +307,6 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
           {"gflop_per_run", flops * 1e-9},
           {"reduction_share_of_flops", reduction_flops / flops},
           {"gflops", gflops},
-          {"fraction_of_fma_peak", gflops / fma_gflops},
           // The cost kernel evaluates the same samples without rows or sums: what is left of the linearisation
           // kernel after it is about the row fill and the reduction alone.
           {"gflops_without_sample_evaluation", flops / (std::max(ms - median(cost_ms), 1e-6) * 1e6)},
@@ -335,6 +336,7 @@ int run(int argc, char** argv) {
             << peak_before.read_gbps << " GB/s\n";
 
   json::Value kernels = json::Value::array();
+  PeakFigures peak_kernel_before, peak_kernel_after;
   json::Value hd_tracking, hd_kernel;  // the 1080p row; the 136-column kernel
   const int frames = std::max(kKeyframes, tracked + 1);
   struct Size {
@@ -354,17 +356,25 @@ int run(int argc, char** argv) {
     if (size.width == 1920) hd_tracking = row;
     report.add_row(row);
     if (size.width == 1920) {  // the larger face: the sample grid reaches its 6000
+      // Segment 1 (one JᵀWJ entry per work-item, the kernel before segments) against the device's default,
+      // in the same run: the sums must be bit-identical. The peak is measured right before and after, since the
+      // load of this shared machine moves within a run.
+      peak_kernel_before = measure_peak(context, 5);
       for (bool with_identity : {false, true}) {
-        json::Value k = bench_kernel(context, host, rig, scene, albedo, identity, light, with_identity, 15,
-                                     peak_before.fma_gflops);
-        k["size"] = name;
+        NormalEquations one, chosen;
+        json::Value k1 = bench_kernel(context, host, rig, scene, albedo, identity, light, with_identity, 1, 15, one);
+        json::Value k = bench_kernel(context, host, rig, scene, albedo, identity, light, with_identity, 0, 15, chosen);
+        k1["size"] = k["size"] = name;
+        k["speedup_over_segment_1"] = k1["kernel_ms"].get<double>() / k["kernel_ms"].get<double>();
+        k["bit_identical_to_segment_1"] =
+            one.hessian == chosen.hessian && one.gradient == chosen.gradient && one.cost == chosen.cost;
+        kernels.push_back(k1);
         kernels.push_back(k);
       }
+      peak_kernel_after = measure_peak(context, 5);
     }
   }
-  // The peak again after the solve: the fraction is stated against the mean of the two, the load having moved.
-  const PeakFigures peak_after = measure_peak(context, 5);
-  const double fma = 0.5 * (peak_before.fma_gflops + peak_after.fma_gflops);
+  const double fma = 0.5 * (peak_kernel_before.fma_gflops + peak_kernel_after.fma_gflops);
   for (json::Value& k : kernels) {
     k["fraction_of_fma_peak"] = k["gflops"].get<double>() / fma;
     k["fraction_of_fma_peak_without_sample_evaluation"] = k["gflops_without_sample_evaluation"].get<double>() / fma;
@@ -372,8 +382,10 @@ int run(int argc, char** argv) {
   hd_kernel = kernels.back();
 
   report.set("kernel_alone", kernels);
-  report.set("peak", {{"fma_gflops_before", peak_before.fma_gflops}, {"fma_gflops_after", peak_after.fma_gflops},
-                      {"fma_gflops", fma}, {"fma_variant", peak_before.fma_variant},
+  report.set("peak", {{"fma_gflops_at_start", peak_before.fma_gflops},
+                      {"fma_gflops_before_kernel_alone", peak_kernel_before.fma_gflops},
+                      {"fma_gflops_after_kernel_alone", peak_kernel_after.fma_gflops},
+                      {"fma_gflops", fma}, {"fma_variant", peak_kernel_before.fma_variant},
                       {"read_gbps", peak_before.read_gbps}, {"copy_gbps", peak_before.copy_gbps},
                       {"host_fma_gflops", peak_before.host_fma_gflops}});
   report.set("method",
@@ -388,7 +400,8 @@ int run(int argc, char** argv) {
              "their rig evaluations included), other (the rest of the wall clock). kernel_alone: 15 runs after "
              "one warm-up on the 1920x1080 frame's samples, twin single-threaded wall clock; flops: 2 per "
              "multiply-add of the JᵀWJ upper triangle and JᵀWr over every row of every chunk plus the row "
-             "fill; the sample evaluation itself is not counted");
+             "fill; the sample evaluation itself is not counted; fractions of the FMA peak against the mean of "
+             "bench/peak's measure_peak() right before and right after the kernel_alone runs");
   report.set("load_average_1min", {{"before", load_before}, {"after", load_average()}});
   const double hd_s = hd_tracking["seconds_per_frame"].get<double>();
   const double fraction = hd_kernel["fraction_of_fma_peak"].get<double>();
@@ -400,7 +413,8 @@ int run(int argc, char** argv) {
                       "step_ms", "cost_ms", "other_ms", "iterations", "linearizations", "cost_evaluations",
                       "keyframe_stages_s"});
   for (const json::Value& k : kernels)
-    std::cout << "kernel alone, " << k["columns"] << " columns, " << k["samples"] << " samples: " << k["kernel_ms"]
+    std::cout << "kernel alone, " << k["columns"] << " columns, segment " << k["segment"] << ", " << k["samples"]
+              << " samples: " << k["kernel_ms"]
               << " ms (cost kernel " << k["cost_kernel_ms"] << " ms), twin " << k["twin_ms"] << " ms (x"
               << k["twin_over_device"] << "), " << k["gflops"] << " GFLOP/s = " << k["fraction_of_fma_peak"]
               << " of the FMA peak (" << k["fraction_of_fma_peak_without_sample_evaluation"]

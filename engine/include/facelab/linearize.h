@@ -113,8 +113,10 @@ using AlbedoGradient = std::vector<float>;  // 6 per vertex
 // plate window are uploaded once per linearisation round and stay frozen while the parameters move.
 class DeviceTermKernel {
  public:
-  // Error(kKernel) naming the term's library when its source does not compile.
-  DeviceTermKernel(compute::Context& context, const LossTerm& term);
+  // Error(kKernel) naming the term's library when its source does not compile. `segment`: the entries of one row
+  // of JᵀWJ that a work-item sums together (kernels/linearize.cl; the result is the same for any); 0 takes the
+  // device's: 8 on a CPU, whose vector units then read the rows contiguously, 1 on a GPU (local memory banks).
+  DeviceTermKernel(compute::Context& context, const LossTerm& term, int segment = 0);
 
   // `triangles` and `vertex_count`: the rig's, for the albedo gather lists (vertex → samples).
   void set_samples(const SurfaceSamples& samples, const std::vector<std::int32_t>& triangles, int vertex_count);
@@ -131,6 +133,7 @@ class DeviceTermKernel {
 
   int samples_per_group() const { return samples_per_group_; }
   int group_size() const { return group_size_; }
+  int segment() const { return segment_; }
   double last_kernel_ms() const { return last_kernel_ms_; }
 
  private:
@@ -144,8 +147,9 @@ class DeviceTermKernel {
   std::vector<float> params_;
   int group_size_ = 64;
   int samples_per_group_ = 256;
+  int segment_ = 8;
   std::map<int, cl::Kernel> linearize_kernels_;
-  std::map<int, std::vector<std::int32_t>> entry_tables_;
+  std::map<int, std::vector<std::int32_t>> entry_tables_, segment_tables_;
   cl::Kernel cost_kernel_, gather_kernel_;
   cl::Buffer sample_triangles_, sample_barycentrics_, sample_albedo_, plate_, params_buffer_, frame_buffer_,
       light_buffer_, column_table_, column_coefficients_, entry_table_, partial_hessian_, partial_gradient_,

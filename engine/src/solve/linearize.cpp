@@ -17,12 +17,13 @@ constexpr const char* kMarker = "/* FACELAB_LOSS_FUNCTION */";
 
 int upper_entries(int columns) { return columns * (columns + 1) / 2; }
 
-// Row-major upper triangle: (0,0), (0,1), ..., (0,P−1), (1,1), ...
-std::vector<std::int32_t> entry_table(int columns) {
+// Row-major upper triangle in runs of `segment` entries of a row, (i, first j) each: with segment 1,
+// (0,0), (0,1), ..., (0,P−1), (1,1), ...
+std::vector<std::int32_t> entry_table(int columns, int segment = 1) {
   std::vector<std::int32_t> table;
   table.reserve(2 * upper_entries(columns));
   for (int i = 0; i < columns; ++i)
-    for (int j = i; j < columns; ++j) {
+    for (int j = i; j < columns; j += segment) {
       table.push_back(i);
       table.push_back(j);
     }
@@ -186,12 +187,13 @@ std::array<float, 27> frame_constants(const Pose& pose, const Intrinsics& camera
   return f;
 }
 
-DeviceTermKernel::DeviceTermKernel(compute::Context& context, const LossTerm& term)
+DeviceTermKernel::DeviceTermKernel(compute::Context& context, const LossTerm& term, int segment)
     : context_(context), term_(term), source_(term.device_source()), params_(term.parameters()) {
   if (!term.device())
     throw Error(ErrorKind::kUsage, "loss term '" + term.name() + "' is a host term, not a device term");
   group_size_ = context_.device().is_gpu ? 256 : 64;
   samples_per_group_ = context_.device().is_gpu ? 512 : 256;
+  segment_ = segment > 0 ? segment : context_.device().is_gpu ? 1 : 8;
   cl_int status = CL_SUCCESS;
   params_buffer_ = cl::Buffer(context_.context(), CL_MEM_READ_ONLY, FACELAB_SAMPLE_MAX_PARAMS * sizeof(float),
                               nullptr, &status);
@@ -214,11 +216,13 @@ DeviceTermKernel::DeviceTermKernel(compute::Context& context, const LossTerm& te
 
 cl::Kernel& DeviceTermKernel::linearize_kernel(int columns) {
   if (auto it = linearize_kernels_.find(columns); it != linearize_kernels_.end()) return it->second;
-  const int entries = upper_entries(columns);
+  std::vector<std::int32_t> segments = entry_table(columns, segment_);
+  const int segment_count = static_cast<int>(segments.size() / 2);
   const std::string options =
       "-DFL_COLUMNS=" + std::to_string(columns) + " -DFL_GROUP_SIZE=" + std::to_string(group_size_) +
-      " -DFL_CHUNK=" + std::to_string(kChunk) +
-      " -DFL_ENTRIES_PER_ITEM=" + std::to_string((entries + group_size_ - 1) / group_size_) +
+      " -DFL_CHUNK=" + std::to_string(kChunk) + " -DFL_SEGMENT=" + std::to_string(segment_) +
+      " -DFL_SEGMENTS=" + std::to_string(segment_count) +
+      " -DFL_SEGMENTS_PER_ITEM=" + std::to_string((segment_count + group_size_ - 1) / group_size_) +
       " -DFL_GRADIENT_PER_ITEM=" + std::to_string((columns + group_size_ - 1) / group_size_) +
       " -DFACELAB_LOSS_SAMPLE=" + term_.sample_symbol();
   const std::string source = with_loss_function(compute::kernel_source_text(kProgram), source_);
@@ -235,6 +239,7 @@ cl::Kernel& DeviceTermKernel::linearize_kernel(int columns) {
   cl::Kernel kernel(*program, "linearize", &status);
   compute::check(status, "creating kernel linearize", "linearize");
   entry_tables_[columns] = entry_table(columns);
+  segment_tables_[columns] = std::move(segments);
   return linearize_kernels_.emplace(columns, std::move(kernel)).first->second;
 }
 
@@ -301,7 +306,7 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
                  "writing the light", "linearize");
   upload(column_table_, column_table_bytes_, table.columns, "the column table");
   upload(column_coefficients_, column_coefficients_bytes_, table.coefficients, "the column coefficients");
-  upload(entry_table_, entry_table_bytes_, entry_tables_.at(columns), "the entry table");
+  upload(entry_table_, entry_table_bytes_, segment_tables_.at(columns), "the segment table");
   const auto reserve = [&](cl::Buffer& buffer, std::size_t& capacity, std::size_t bytes, const char* what) {
     if (bytes <= capacity) return;
     cl_int status = CL_SUCCESS;

@@ -176,6 +176,15 @@ def heat_map(scores_by_case, rig_json, cache, out):
     plt.close(fig)
 
 
+def report_order(path):
+    """Reports sort by date, then by their commit's time in git (hashes sort at random), then by file time."""
+    report = json.loads(path.read_text())
+    commit = report.get("commit", "").split("+")[0]
+    shown = subprocess.run(["git", "show", "-s", "--format=%ct", commit], capture_output=True, text=True)
+    commit_time = int(shown.stdout.strip()) if shown.returncode == 0 and shown.stdout.strip() else 0
+    return report.get("date", ""), commit_time, path.stat().st_mtime
+
+
 def compare(current, previous):
     """better / worse / same per case, method, actor and metric against the previous report."""
     lines = []
@@ -286,7 +295,7 @@ def main():
     heat_map(heat, rig_json, args.cases / ".work", plots / "heat-map.png")
     sheet = contact_sheet(args.names, args.runs, args.cases, plots / "contact-sheet.jpg")
 
-    previous = sorted(p for p in args.reports.glob("accuracy-*.json") if p.stem != stem)
+    previous = sorted((p for p in args.reports.glob("accuracy-*.json") if p.stem != stem), key=report_order)
     comparison = compare(report, json.loads(previous[-1].read_text())) if previous else []
     report["previous"] = previous[-1].name if previous else None
     (args.reports / f"{stem}.json").write_text(json.dumps(report, indent=2) + "\n")

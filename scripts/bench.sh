@@ -13,6 +13,8 @@ export POCL_CACHE_DIR=$PWD/$build_dir/pocl-cache FACELAB_CACHE=$PWD/$build_dir/b
 mkdir -p "$POCL_CACHE_DIR" "$FACELAB_CACHE" "$out"
 for bench in "$build_dir"/bench/*/bench_*; do
   [ -x "$bench" ] || continue
+  # The accuracy benchmark's tools (the scorer, the ground-truth mesh export) run under bench/run.sh instead.
+  case $(basename "$bench") in bench_score | bench_gt_mesh) continue ;; esac
   echo "== $(basename "$bench")"
   "$bench" --rig assets/ict-facekit/rig.json --out "$out"
 done

@@ -125,3 +125,10 @@ add_test(NAME cli.solve_improves_on_the_init_on_carphone COMMAND ${CMAKE_CURRENT
 set_tests_properties(cli.solve_improves_on_the_init_on_carphone PROPERTIES LABELS "rig;integration"
   ENVIRONMENT "${FACELAB_TEST_ENVIRONMENT}" ENVIRONMENT_MODIFICATION
   "FACELAB_CACHE=set:${PROJECT_BINARY_DIR}/test-out/solve_carphone_cache")
+# The gradient check during a real solve names each term and block: the host-placed landmarks' Jacobian agrees
+# with finite differences of their cost (measured 1e-12 .. 4e-9).
+facelab_cli_test(cli.solve_checks_the_landmark_terms_gradient 0
+  "gradient check: landmarks pose rotation [0-9.]+e-(0[6-9]|[1-9][0-9])" "rig;integration"
+  solve ${_init}/shot.json --init ${_init}/landmarks/init.json --out ${_init}/solve_checked --check-gradients
+  --no-windows --frames 1-2)
+set_tests_properties(cli.solve_checks_the_landmark_terms_gradient PROPERTIES FIXTURES_REQUIRED init_solution)

@@ -598,12 +598,13 @@ struct ActorSolver::Impl {
   bool host_term_used(const Problem& p, const LossTerm& t) const { return t.name() != "temporal" || p.temporal; }
 
   // λΣρ(r) of the host terms, and with `lin` their JᵀWJ / JᵀWr (IRLS weights of each term's robust loss).
-  double host_cost(const Problem& p, const ActorState& state, Linearization* lin) {
+  // `only`: just that term (the gradient check), else every host term the problem uses.
+  double host_cost(const Problem& p, const ActorState& state, Linearization* lin, const LossTerm* only = nullptr) {
     HostView hv;
     build_view(hv, p, state);
     double cost = 0;
     for (const auto& term : host_terms) {
-      if (!host_term_used(p, *term)) continue;
+      if (!host_term_used(p, *term) || (only && term.get() != only)) continue;
       const int rows = term->residual_count(hv.view);
       if (rows == 0) continue;
       std::vector<double> r(rows), j(lin ? std::size_t(rows) * p.columns : 0, 0.0);
@@ -807,6 +808,58 @@ struct ActorSolver::Impl {
         if (c.relative_error > 1e-2)
           log::warning("gradient check: term '", c.term, "' block '", c.block, "' disagrees with finite differences (",
                        c.analytic, " vs ", c.numeric, ", relative ", c.relative_error, ")");
+      }
+    }
+    // Host terms: their JᵀWr per block of the first frame (and the actor's blocks) against central differences of
+    // their cost, with the landmark placements frozen as in the linearisation.
+    const std::vector<double> x = gather(p, state);
+    struct Block {
+      const char* name;
+      int first, size;
+      double step;
+    };
+    std::vector<Block> blocks;
+    if (s.pose >= 0) blocks.push_back({"pose rotation", s.pose, 3, 1e-5}), blocks.push_back({"pose translation", s.pose + 3, 3, 1e-4});
+    if (s.weights >= 0) blocks.push_back({"weights", s.weights, rig.expression_count(), 1e-5});
+    const int light = s.light >= 0 ? s.light : p.shared_light_column;
+    if (light >= 0) blocks.push_back({"light", light, 27, 1e-5});
+    if (p.identity_column >= 0) blocks.push_back({"identity", p.identity_column, modes, 1e-5});
+    for (const auto& term : host_terms) {
+      if (!host_term_used(p, *term)) continue;
+      Linearization lin;
+      lin.hessian = Eigen::MatrixXd::Zero(p.columns, p.columns);
+      lin.gradient = Eigen::VectorXd::Zero(p.columns);
+      host_cost(p, state, &lin, term.get());
+      for (const Block& b : blocks) {
+        double norm = 0, analytic = 0;
+        std::vector<double> d(b.size);
+        for (int i = 0; i < b.size; ++i) {
+          d[i] = std::sin(12.9898 * (i + 1) + 78.233 * b.first);
+          norm += d[i] * d[i];
+        }
+        double gradient_norm = 0;
+        for (int i = 0; i < b.size; ++i) {
+          d[i] /= std::sqrt(norm);
+          analytic += lin.gradient[b.first + i] * d[i];
+          gradient_norm += lin.gradient[b.first + i] * lin.gradient[b.first + i];
+        }
+        auto moved = [&](double h) {
+          std::vector<double> xm = x;
+          for (int i = 0; i < b.size; ++i) xm[b.first + i] += h * d[i];
+          ActorState m = state;
+          scatter(p, xm, m);
+          return host_cost(p, m, nullptr, term.get());
+        };
+        const double numeric = (moved(b.step) - moved(-b.step)) / (2 * b.step);
+        const double scale = std::max(std::sqrt(gradient_norm), std::fabs(numeric));
+        if (scale == 0) continue;
+        const double error = std::fabs(analytic - numeric) / scale;
+        char line[160];
+        std::snprintf(line, sizeof line, "%s %s %.2e", term->name().c_str(), b.name, error);
+        report.gradient_checks.push_back(line);
+        if (error > 1e-2)
+          log::warning("gradient check: term '", term->name(), "' block '", b.name, "' disagrees with finite differences (",
+                       analytic, " vs ", numeric, ", relative ", error, ")");
       }
     }
   }

@@ -79,6 +79,20 @@ std::string kernel_source_text(const std::string& file);
 void check(cl_int status, const std::string& what, const std::string& kernel = "");
 const char* error_name(cl_int status);
 
+// A read-only device buffer holding `values` (one element when empty: OpenCL has no zero-sized buffers), written
+// before it returns; errors name `what`.
+template <typename T>
+cl::Buffer upload(Context& context, const std::vector<T>& values, const std::string& what) {
+  cl_int status = CL_SUCCESS;
+  const std::size_t bytes = (values.empty() ? 1 : values.size()) * sizeof(T);
+  cl::Buffer buffer(context.context(), CL_MEM_READ_ONLY, bytes, nullptr, &status);
+  check(status, "allocating " + what);
+  if (!values.empty())
+    check(context.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, values.size() * sizeof(T), values.data()),
+          "writing " + what);
+  return buffer;
+}
+
 // Milliseconds between an event's CL_PROFILING_COMMAND_START and _END.
 double elapsed_ms(const cl::Event& event);
 

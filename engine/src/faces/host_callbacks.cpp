@@ -12,6 +12,16 @@ namespace {
 thread_local std::string error_text;
 }  // namespace
 
+const char* status_text(int status) {
+  switch (status) {
+    case FACELAB_ERROR: return "error";
+    case FACELAB_TRUNCATED: return "truncated";
+    case FACELAB_BAD_ARGUMENT: return "bad argument";
+    case FACELAB_UNSUPPORTED: return "unsupported";
+    default: return "unknown status";
+  }
+}
+
 void log(void* context, int level, const char* message) {
   const auto* c = static_cast<const Context*>(context);
   const std::string line = (c ? c->name : std::string("plugin")) + ": " + (message ? message : "");

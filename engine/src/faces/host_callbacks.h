@@ -16,6 +16,9 @@ void log(void* context, int level, const char* message);
 void set_error(void* context, const char* message);
 int find_data_file(void* context, const char* relative, char* path, uint32_t capacity);
 
+// "error", "truncated", ... for a facelab_status a plugin call returned: what the host's errors say.
+const char* status_text(int status);
+
 // The text set on this thread since the last clear_error().
 void clear_error();
 std::string last_error();

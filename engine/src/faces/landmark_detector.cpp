@@ -15,16 +15,6 @@ namespace {
 // Detectors that report more faces than this are broken, not busy.
 constexpr uint32_t kMaxFaces = 4096;
 
-const char* status_text(int status) {
-  switch (status) {
-    case FACELAB_ERROR: return "error";
-    case FACELAB_TRUNCATED: return "truncated";
-    case FACELAB_BAD_ARGUMENT: return "bad argument";
-    case FACELAB_UNSUPPORTED: return "unsupported";
-    default: return "unknown status";
-  }
-}
-
 facelab_image to_c(const RgbImageView& image) {
   return {static_cast<uint32_t>(image.width), static_cast<uint32_t>(image.height),
           static_cast<uint32_t>(image.row_stride), image.rgb};
@@ -78,7 +68,7 @@ LandmarkDetector& LandmarkDetector::operator=(LandmarkDetector&& other) noexcept
 Error LandmarkDetector::failure(const char* call, int status) const {
   const std::string text = host::last_error();
   return Error(ErrorKind::kPlugin, "landmark plugin '" + info_.name + "': " + call + " failed (" +
-                                       status_text(status) + ")" + (text.empty() ? "" : ": " + text));
+                                       host::status_text(status) + ")" + (text.empty() ? "" : ": " + text));
 }
 
 std::string LandmarkDetector::model_id() const {

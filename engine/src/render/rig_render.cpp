@@ -12,23 +12,6 @@
 namespace facelab {
 namespace fs = std::filesystem;
 
-namespace {
-
-template <typename T>
-cl::Buffer upload(compute::Context& context, const std::vector<T>& values, const char* what) {
-  cl_int status = CL_SUCCESS;
-  // A zero-sized buffer is invalid in OpenCL; an empty list still gets one element.
-  const std::size_t bytes = std::max<std::size_t>(1, values.size()) * sizeof(T);
-  cl::Buffer buffer(context.context(), CL_MEM_READ_ONLY, bytes, nullptr, &status);
-  compute::check(status, std::string("allocating ") + what);
-  if (!values.empty())
-    compute::check(context.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, values.size() * sizeof(T), values.data()),
-                   std::string("writing ") + what);
-  return buffer;
-}
-
-}  // namespace
-
 struct RigRenderer::Device {
   Device(compute::Context& context, const Rig& rig, int identity_modes, const std::vector<std::int32_t>& ids,
          const std::vector<float>& albedo_values)
@@ -36,9 +19,9 @@ struct RigRenderer::Device {
         normals(context, rig.triangles, rig.vertex_count, build_vertex_triangles(rig.triangles, rig.vertex_count, ids)),
         rasteriser(context),
         shader(context),
-        triangles(upload(context, rig.triangles, "the rig's triangles")),
-        triangle_ids(upload(context, ids, "the rendered triangle ids")),
-        albedo(upload(context, albedo_values, "the per-vertex albedo")) {}
+        triangles(compute::upload(context, rig.triangles, "the rig's triangles")),
+        triangle_ids(compute::upload(context, ids, "the rendered triangle ids")),
+        albedo(compute::upload(context, albedo_values, "the per-vertex albedo")) {}
 
   RigEvaluator evaluator;
   NormalsKernel normals;

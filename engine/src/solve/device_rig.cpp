@@ -8,21 +8,6 @@
 #include "facelab/vertex_visibility.h"
 
 namespace facelab {
-namespace {
-
-template <typename T>
-cl::Buffer upload(compute::Context& context, const std::vector<T>& values, const char* what) {
-  cl_int status = CL_SUCCESS;
-  const std::size_t bytes = std::max<std::size_t>(1, values.size()) * sizeof(T);
-  cl::Buffer buffer(context.context(), CL_MEM_READ_ONLY, bytes, nullptr, &status);
-  compute::check(status, std::string("allocating ") + what);
-  if (!values.empty())
-    compute::check(context.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, values.size() * sizeof(T), values.data()),
-                   std::string("writing ") + what);
-  return buffer;
-}
-
-}  // namespace
 
 DeviceRig::DeviceRig(compute::Context& context, const Rig& rig, int identity_modes, const std::string& sample_region)
     : context_(context),
@@ -46,8 +31,8 @@ DeviceRig::DeviceRig(compute::Context& context, const Rig& rig, int identity_mod
   }
   for (int v = 0; v < rig.vertex_count; ++v)
     if (used[v]) sample_vertices_.push_back(v);
-  triangles_ = upload(context, rig.triangles, "the rig's triangles");
-  opaque_ids_ = upload(context, opaque_, "the opaque triangle ids");
+  triangles_ = compute::upload(context, rig.triangles, "the rig's triangles");
+  opaque_ids_ = compute::upload(context, opaque_, "the opaque triangle ids");
   set_albedo(std::vector<float>(3 * std::size_t(rig.vertex_count), 0.5f));
 }
 
@@ -59,7 +44,7 @@ void DeviceRig::set_albedo(const std::vector<float>& albedo) {
                                        std::to_string(rig_.vertex_count) + " vertices need 3 each")
         .file(rig_.source.string());
   albedo_ = albedo;
-  albedo_buffer_ = upload(context_, albedo_, "the albedo");
+  albedo_buffer_ = compute::upload(context_, albedo_, "the albedo");
 }
 
 void DeviceRig::evaluate(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera) {

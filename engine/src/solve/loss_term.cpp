@@ -7,19 +7,6 @@
 #include "host_callbacks.h"
 
 namespace facelab {
-namespace {
-
-const char* status_text(int status) {
-  switch (status) {
-    case FACELAB_ERROR: return "error";
-    case FACELAB_TRUNCATED: return "truncated";
-    case FACELAB_BAD_ARGUMENT: return "bad argument";
-    case FACELAB_UNSUPPORTED: return "unsupported";
-    default: return "unknown status";
-  }
-}
-
-}  // namespace
 
 RobustLoss RobustLoss::parse(const json::Value& value, const std::string& file, const std::string& key) {
   RobustLoss loss;
@@ -86,7 +73,7 @@ LossTerm& LossTerm::operator=(LossTerm&& other) noexcept {
 Error LossTerm::failure(const char* call, int status) const {
   const std::string text = host::last_error();
   return Error(ErrorKind::kPlugin, "loss term '" + info_.name + "' (" + info_.library.string() + "): " + call +
-                                       " failed (" + status_text(status) + ")" + (text.empty() ? "" : ": " + text));
+                                       " failed (" + host::status_text(status) + ")" + (text.empty() ? "" : ": " + text));
 }
 
 std::string LossTerm::device_source() const {

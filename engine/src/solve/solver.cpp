@@ -62,6 +62,7 @@ struct FrameSlot {
   SurfaceSamples samples;
   PlateWindow window;
   double weight_scale = 1;
+  long generation = -1;  // which draw of samples this is (the kernels reload a slot only when it changed)
   std::vector<LandmarkInitializer::PointModel> points;
 };
 
@@ -416,13 +417,19 @@ struct ActorSolver::Impl {
       s.samples = device.draw_samples(p.camera, policy.max_samples, in.occluders ? &occluders : nullptr);
       s.window = make_plate_window(plate_level(f.frame, p.level), device.sample_window(p.camera, 8));
       s.weight_scale = 1000.0 / std::max(1, 3 * s.samples.count());
+      s.generation = ++draws;
       if (in.landmarks && s.index < static_cast<int>(in.observations.size()))
         s.points = in.landmarks->point_models(f.pose, f.weights);
     }
     if (draw) timings.render_ms += ms_since(start);  // else the cost evaluation's, counted in cost_ms
   }
 
+  // Uploads a slot's frozen samples and plate window into a kernel, unless it holds them already: a one-frame
+  // problem's cost evaluations then reuse what its linearisation loaded (the gather lists are built on upload).
   void load_samples(DeviceTermKernel& kernel, const FrameSlot& s) {
+    long& loaded = loaded_generation[&kernel];
+    if (loaded == s.generation) return;
+    loaded = s.generation;
     kernel.set_samples(s.samples, rig.triangles, rig.vertex_count);
     kernel.set_plate(s.window);
     kernel.set_weight_scale(s.weight_scale);
@@ -873,6 +880,8 @@ struct ActorSolver::Impl {
   DeviceRig device;
   std::vector<std::unique_ptr<LossTerm>> device_terms, host_terms;
   std::vector<std::unique_ptr<DeviceTermKernel>> kernels;
+  long draws = 0;                                          // sample draws so far (FrameSlot::generation)
+  std::map<const DeviceTermKernel*, long> loaded_generation;  // the draw each kernel holds
   std::unique_ptr<LossTerm> rms_term;
   std::unique_ptr<DeviceTermKernel> rms_kernel;
   std::map<std::pair<int, int>, Image> plates;

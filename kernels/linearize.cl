@@ -5,10 +5,10 @@
 
    A work-group owns `samples_per_group` consecutive samples and walks them in chunks of FL_CHUNK:
    1. one work-item per sample evaluates it (shared/linearize.h, then the plugin's per-sample function) and writes
-      the parts of its rows that every column shares (position and rotation derivatives, light derivatives) to
-      local memory, scaled by √(λ·w) with w the IRLS weight at this linearisation;
+      the parts of its rows that every column shares (position, normal and rotation derivatives, light
+      derivatives) to local memory, scaled by √(λ·w) with w the IRLS weight at this linearisation;
    2. the work-group fills the chunk's rows, one (sample, column) pair per work-item (a weights or identity column
-      reads the three vertices' shape deltas);
+      reads the three vertices' shape deltas and normal derivatives);
    3. each work-item adds the chunk's rows into the entries of JᵀWJ it owns and into JᵀWr: segment
       e = lid + k·FL_GROUP_SIZE of the host's table, FL_SEGMENT consecutive entries (i, j0..j0+FL_SEGMENT−1) of one
       row of the upper triangle, so that per row of the chunk it reads rows[row][i] once and a contiguous run of
@@ -39,8 +39,9 @@ inline void linearize_sample(int s, __global const int* sample_triangles, __glob
                              __global const float* normals, __global const float* albedo, const float* frame,
                              const float* light, __constant float* params, __global const float* plate,
                              const int* window, int robust_kind, float robust_scale, float term_weight,
-                             __local float* residual, __local float (*g)[3], __local float (*rotation)[3],
-                             __local float (*light_rows)[FACELAB_SAMPLE_LIGHT], __local int* vertices,
+                             __local float* residual, __local float (*g)[3], __local float (*normal_rows)[3],
+                             __local float (*rotation)[3], __local float (*light_rows)[FACELAB_SAMPLE_LIGHT],
+                             __local int* vertices,
                              __local float* barycentric, __global float* sample_albedo, float* cost) {
   const int t = sample_triangles[s];
   int v[3] = {triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]};
@@ -74,11 +75,15 @@ inline void linearize_sample(int s, __global const int* sample_triangles, __glob
         albedo_gradient[3 + c] += (term_weight * irls) * (d.d_albedo[m][c] * d.d_albedo[m][c]);
       }
     }
-    float gm[3] = {0.0f, 0.0f, 0.0f}, rm[3] = {0.0f, 0.0f, 0.0f};
-    if (scale > 0.0f) fl_row_header(&sample, &d, m, frame, gm, rm);
+    float gm[3] = {0.0f, 0.0f, 0.0f}, rm[3] = {0.0f, 0.0f, 0.0f}, hm[3] = {0.0f, 0.0f, 0.0f};
+    if (scale > 0.0f) {
+      fl_row_header(&sample, &d, m, frame, gm, rm);
+      fl_normal_chain(normals, v, w, sample.n, d.d_n[m], hm);
+    }
     residual[m] = scale > 0.0f ? scale * r[m] : 0.0f;
     for (int c = 0; c < 3; ++c) {
       g[m][c] = scale * gm[c];
+      normal_rows[m][c] = scale * hm[c];
       rotation[m][c] = scale * rm[c];
     }
     for (int k = 0; k < FACELAB_SAMPLE_LIGHT; ++k) light_rows[m][k] = scale > 0.0f ? scale * d.d_light[m][k] : 0.0f;
@@ -90,7 +95,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
     __global const int* sample_triangles, __global const float* sample_barycentrics, int sample_count,
     int samples_per_group, __global const int* triangles, __global const float* camera_positions,
     __global const float* normals, __global const float* albedo, __global const float* deltas, int shape_stride,
-    __global const int* column_table, __global const float* column_coefficients, __global const int* segment_table,
+    __global const float* normal_derivatives, int vertex_count, __global const int* column_table, __global const float* column_coefficients, __global const int* segment_table,
     __constant float* frame_constants, __constant float* light_coefficients, __constant float* params,
     __global const float* plate, int4 plate_window, int robust_kind, float robust_scale, float term_weight,
     __global float* partial_hessian, __global float* partial_gradient, __global float* partial_cost,
@@ -98,6 +103,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
   __local float rows[FL_ROWS][FL_ROW_STRIDE];
   __local float residual[FL_ROWS];
   __local float g[FL_ROWS][3];
+  __local float normal_rows[FL_ROWS][3];
   __local float rotation[FL_ROWS][3];
   __local float light_rows[FL_ROWS][FACELAB_SAMPLE_LIGHT];
   __local int vertices[FL_CHUNK][3];
@@ -132,13 +138,15 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
       if (s < end) {
         linearize_sample(s, sample_triangles, sample_barycentrics, triangles, camera_positions, normals, albedo,
                          frame, light, params, plate, window, robust_kind, robust_scale, term_weight,
-                         residual + row0, g + row0, rotation + row0, light_rows + row0, vertices[lid],
+                         residual + row0, g + row0, normal_rows + row0, rotation + row0, light_rows + row0,
+                         vertices[lid],
                          barycentric[lid], sample_albedo, sample_cost);
       } else {
         for (int m = 0; m < FACELAB_SAMPLE_MAX_RESIDUALS; ++m) {
           residual[row0 + m] = 0.0f;
           for (int c = 0; c < 3; ++c) {
             g[row0 + m][c] = 0.0f;
+            normal_rows[row0 + m][c] = 0.0f;
             rotation[row0 + m][c] = 0.0f;
           }
           for (int k = 0; k < FACELAB_SAMPLE_LIGHT; ++k) light_rows[row0 + m][k] = 0.0f;
@@ -157,13 +165,14 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
       const int sc = item / FL_COLUMNS;
       const int column = item - sc * FL_COLUMNS;
       const int kind = column_table[4 * column], index = column_table[4 * column + 1];
-      float direction[3] = {0.0f, 0.0f, 0.0f};
+      float direction[3] = {0.0f, 0.0f, 0.0f}, turn[3] = {0.0f, 0.0f, 0.0f};
       if (kind == FL_COLUMN_GEOMETRIC) {
         const int v[3] = {vertices[sc][0], vertices[sc][1], vertices[sc][2]};
         const float w[3] = {barycentric[sc][0], barycentric[sc][1], barycentric[sc][2]};
         fl_geometric_direction(deltas, shape_stride, v, w, column_table[4 * column + 2],
                                column_coefficients[2 * column], column_table[4 * column + 3],
                                column_coefficients[2 * column + 1], frame, direction);
+        fl_normal_direction(normal_derivatives, vertex_count, column, v, w, turn);
       }
       for (int m = 0; m < FACELAB_SAMPLE_MAX_RESIDUALS; ++m) {
         const int row = FACELAB_SAMPLE_MAX_RESIDUALS * sc + m;
@@ -175,7 +184,8 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
         else if (kind == FL_COLUMN_LIGHT)
           value = light_rows[row][index];
         else
-          value = (g[row][0] * direction[0] + g[row][1] * direction[1]) + g[row][2] * direction[2];
+          value = ((g[row][0] * direction[0] + g[row][1] * direction[1]) + g[row][2] * direction[2]) +
+                  ((normal_rows[row][0] * turn[0] + normal_rows[row][1] * turn[1]) + normal_rows[row][2] * turn[2]);
         rows[row][column] = value;
       }
     }

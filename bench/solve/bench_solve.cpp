@@ -229,7 +229,7 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
   DeviceTermKernel kernel(context, term, segment);
   kernel.set_samples(samples, rig.triangles, rig.vertex_count);
   kernel.set_plate(window);
-  const DeviceFrameInputs in = device.inputs(start.pose, scene.camera, start.light);
+  const DeviceFrameInputs in = device.linearization_inputs(start.pose, scene.camera, start.light, table);
 
   const NormalEquations first = kernel.linearize(in, table);
   std::vector<double> kernel_ms, wall_ms, cost_ms;
@@ -253,6 +253,9 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
   twin_in.triangles = &rig.triangles;
   twin_in.deltas = &device.host_deltas();
   twin_in.shape_stride = in.shape_stride;
+  const std::vector<float> normal_derivatives = device.host_normal_derivatives(copies, table, start.pose);
+  twin_in.normal_derivatives = &normal_derivatives;
+  twin_in.vertex_count = rig.vertex_count;
   twin_in.pose = start.pose;
   twin_in.camera = scene.camera;
   twin_in.light = start.light;

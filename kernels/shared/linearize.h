@@ -6,8 +6,9 @@
    Parameters of one frame, in column order: pose (axis-angle r, then t), then "geometric" columns (expression
    weights and identity modes: each a combination of at most two rig shapes, which is how mouthClose = s·jawOpen
    enters), then the 27 light coefficients. X_cam = Exp(r)·R₀·X_rig + t, so with the left Jacobian J_l of SO(3)
-   ∂X_cam/∂r = −[X_cam − t]× J_l and, for the normal, ∂n/∂r = −[n]× J_l; ∂n/∂(weights, identity) is dropped
-   (the normal is held fixed there: DESIGN.md §5 allows it, and the gradient check holds n fixed too). */
+   ∂X_cam/∂r = −[X_cam − t]× J_l and, for the normal, ∂n/∂r = −[n]× J_l. A geometric column moves the normal
+   too: most of an expression's signal on smooth skin is shading, so the rows carry the exact ∂n/∂θ of the
+   interpolated vertex normal, chained from each vertex's ∂n_v/∂θ (kernels/normal_derivatives.cl). */
 #ifndef FACELAB_SHARED_LINEARIZE_H
 #define FACELAB_SHARED_LINEARIZE_H
 
@@ -177,23 +178,56 @@ FL_FN void fl_row_header(const facelab_sample* s, const facelab_sample_derivativ
   for (int c = 0; c < 3; ++c) rotation[c] = (jl[c] * q[0] + jl[3 + c] * q[1]) + jl[6 + c] * q[2];
 }
 
-/* ∂X_cam/∂θ of a geometric column: R · Σ_i w_i (coef_a Δ_a[v_i] + coef_b Δ_b[v_i]), deltas shape-major with
-   `stride` floats per shape. */
+/* A geometric column's rig-space motion of vertex v: coef_a Δ_a[v] + coef_b Δ_b[v], deltas shape-major with
+   `stride` floats per shape (shape −1: none). */
+FL_FN void fl_shape_delta(FL_GLOBAL const float* deltas, int stride, int vertex, int shape_a, float coef_a,
+                          int shape_b, float coef_b, float* out) {
+  const long v = 3 * (long)vertex;
+  for (int c = 0; c < 3; ++c) {
+    float value = 0.0f;
+    if (shape_a >= 0) value = value + coef_a * deltas[(long)shape_a * stride + v + c];
+    if (shape_b >= 0) value = value + coef_b * deltas[(long)shape_b * stride + v + c];
+    out[c] = value;
+  }
+}
+
+/* R·d with R the frame's pose rotation: a rig-space motion in camera space. */
+FL_FN void fl_rotate(const float* frame, const float* d, float* out) {
+  const float* pose = frame + FL_FRAME_POSE;
+  for (int r = 0; r < 3; ++r) out[r] = (pose[4 * r] * d[0] + pose[4 * r + 1] * d[1]) + pose[4 * r + 2] * d[2];
+}
+
+/* ∂X_cam/∂θ of a geometric column: R · Σ_i w_i (coef_a Δ_a[v_i] + coef_b Δ_b[v_i]). */
 FL_FN void fl_geometric_direction(FL_GLOBAL const float* deltas, int stride, const int* vertices, const float* w,
                                   int shape_a, float coef_a, int shape_b, float coef_b, const float* frame,
                                   float* out) {
   float d[3] = {0.0f, 0.0f, 0.0f};
   for (int i = 0; i < 3; ++i) {
-    const long v = 3 * (long)vertices[i];
-    for (int c = 0; c < 3; ++c) {
-      float value = 0.0f;
-      if (shape_a >= 0) value = value + coef_a * deltas[(long)shape_a * stride + v + c];
-      if (shape_b >= 0) value = value + coef_b * deltas[(long)shape_b * stride + v + c];
-      d[c] = d[c] + w[i] * value;
-    }
+    float value[3];
+    fl_shape_delta(deltas, stride, vertices[i], shape_a, coef_a, shape_b, coef_b, value);
+    for (int c = 0; c < 3; ++c) d[c] = d[c] + w[i] * value[c];
   }
-  const float* pose = frame + FL_FRAME_POSE;
-  for (int r = 0; r < 3; ++r) out[r] = (pose[4 * r] * d[0] + pose[4 * r + 1] * d[1]) + pose[4 * r + 2] * d[2];
+  fl_rotate(frame, d, out);
+}
+
+/* The sample's normal is n = m / |m| with m = Σ_i w_i n_i (fl_sample_setup), so d_n · ∂n/∂θ = h · Σ_i w_i ∂n_i/∂θ
+   with h = (I − n nᵀ) d_n / |m|: the part of a residual's row that every geometric column shares. */
+FL_FN void fl_normal_chain(FL_GLOBAL const float* normals, const int* vertices, const float* w, const float* n,
+                           const float* d_n, float* h) {
+  float m[3];
+  fl_interpolate3(normals, vertices, w, m);
+  const float length = FL_SQRT((m[0] * m[0] + m[1] * m[1]) + m[2] * m[2]);
+  const float scale = length > 0.0f ? 1.0f / length : 0.0f;
+  const float along = (n[0] * d_n[0] + n[1] * d_n[1]) + n[2] * d_n[2];
+  for (int c = 0; c < 3; ++c) h[c] = (d_n[c] - along * n[c]) * scale;
+}
+
+/* Σ_i w_i ∂n_i/∂θ of `column`, from kernels/normal_derivatives.cl's table (column-major: vertex_count × 3 floats
+   per column). */
+FL_FN void fl_normal_direction(FL_GLOBAL const float* normal_derivatives, int vertex_count, int column,
+                               const int* vertices, const float* w, float* out) {
+  FL_GLOBAL const float* table = normal_derivatives + (long)column * 3 * vertex_count;
+  fl_interpolate3(table, vertices, w, out);
 }
 
 #endif

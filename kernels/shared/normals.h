@@ -1,6 +1,7 @@
 /* Area-weighted vertex normals (DESIGN.md §5), written once for kernels/normals.cl and compute_normals_twin:
    the sum over a vertex's incident triangles, in the order given (increasing triangle id), of
-   (p1 − p0) × (p2 − p0), whose length is twice the triangle's area; then normalised, or 0 when the sum is. */
+   (p1 − p0) × (p2 − p0), whose length is twice the triangle's area; then normalised, or 0 when the sum is; and
+   the exact derivative of both along a motion of the positions (kernels/normal_derivatives.cl). */
 #ifndef FACELAB_SHARED_NORMALS_H
 #define FACELAB_SHARED_NORMALS_H
 
@@ -27,6 +28,27 @@ FL_FN void normals_normalise(const float* sum, float* normal) {
   normal[0] = sum[0] * scale;
   normal[1] = sum[1] * scale;
   normal[2] = sum[2] * scale;
+}
+
+/* normals_add_triangle's term differentiated along d_k, the motion of corner p_k: (d1 − d0) × b + a × (d2 − d0). */
+FL_FN void normals_add_triangle_derivative(const float* p0, const float* p1, const float* p2, const float* d0,
+                                           const float* d1, const float* d2, float* sum) {
+  const float a[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+  const float b[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+  const float da[3] = {d1[0] - d0[0], d1[1] - d0[1], d1[2] - d0[2]};
+  const float db[3] = {d2[0] - d0[0], d2[1] - d0[1], d2[2] - d0[2]};
+  sum[0] = sum[0] + ((da[1] * b[2] - da[2] * b[1]) + (a[1] * db[2] - a[2] * db[1]));
+  sum[1] = sum[1] + ((da[2] * b[0] - da[0] * b[2]) + (a[2] * db[0] - a[0] * db[2]));
+  sum[2] = sum[2] + ((da[0] * b[1] - da[1] * b[0]) + (a[0] * db[1] - a[1] * db[0]));
+}
+
+/* normals_normalise differentiated at `sum` along `dsum`: (I − n nᵀ) dsum / |sum|, or 0 when the sum is. */
+FL_FN void normals_normalise_derivative(const float* sum, const float* dsum, float* dnormal) {
+  const float length = NORMALS_SQRT(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+  const float scale = length > 0.0f ? 1.0f / length : 0.0f;
+  const float n[3] = {sum[0] * scale, sum[1] * scale, sum[2] * scale};
+  const float along = (n[0] * dsum[0] + n[1] * dsum[1]) + n[2] * dsum[2];
+  for (int c = 0; c < 3; ++c) dnormal[c] = (dsum[c] - along * n[c]) * scale;
 }
 
 #endif

@@ -39,3 +39,6 @@ target_compile_definitions(test_solve_sdk_example PRIVATE
 facelab_add_test(test_solve_host_terms SOURCES test_host_terms.cpp LIBS facelab_solve LABELS unit)
 target_compile_definitions(test_solve_host_terms PRIVATE FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins")
 add_dependencies(test_solve_host_terms sparsity priors temporal)
+
+facelab_add_test(test_solve_normal_derivatives_ict SOURCES test_normal_derivatives_ict.cpp
+  LIBS facelab_solve facelab_render LABELS rig)

@@ -35,7 +35,8 @@ class LinearizeIct : public ::testing::Test {
     kernel.set_samples(samples_, frame_.rig->triangles, frame_.rig->vertex_count);
     kernel.set_plate(window_);
     const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
-    return kernel.linearize(frame_.device->inputs(state_.pose, frame_.camera, state_.light), table);
+    return kernel.linearize(frame_.device->linearization_inputs(state_.pose, frame_.camera, state_.light, table),
+                            table);
   }
 
   NormalEquations twin(const LossTerm& term, const FrameColumns& layout) {
@@ -47,10 +48,14 @@ class LinearizeIct : public ::testing::Test {
     in.triangles = &frame_.rig->triangles;
     in.deltas = &frame_.device->host_deltas();
     in.shape_stride = 3 * ((frame_.rig->vertex_count + 63) / 64 * 64);
+    const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
+    const std::vector<float> normal_derivatives = frame_.device->host_normal_derivatives(host, table, state_.pose);
+    in.normal_derivatives = &normal_derivatives;
+    in.vertex_count = frame_.rig->vertex_count;
     in.pose = state_.pose;
     in.camera = frame_.camera;
     in.light = state_.light;
-    return linearize_twin(term, samples_, window_, in, ColumnTable::build(layout, frame_.coupling, state_.weights));
+    return linearize_twin(term, samples_, window_, in, table);
   }
 
   FrameParameters parameters() const { return {state_.pose, state_.weights, state_.identity, state_.light}; }
@@ -101,8 +106,9 @@ TEST_F(LinearizeIct, CostKernelEqualsTheLinearisationsCost) {
   kernel.set_plate(window_);
   FrameColumns layout;
   layout.expression_count = frame_.rig->expression_count();
-  const auto in = frame_.device->inputs(state_.pose, frame_.camera, state_.light);
-  const NormalEquations full = kernel.linearize(in, ColumnTable::build(layout, frame_.coupling, state_.weights));
+  const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
+  const auto in = frame_.device->linearization_inputs(state_.pose, frame_.camera, state_.light, table);
+  const NormalEquations full = kernel.linearize(in, table);
   const NormalEquations cost = kernel.cost(in);
   EXPECT_EQ(cost.residuals, full.residuals);
   EXPECT_NEAR(cost.cost, full.cost, 1e-5 * full.cost);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # solve_carphone.sh BATCH RIG SHOT OUT: the solve on real footage, carphone's first 12 frames: no frame fails, and
 # the photometric RMS in the face after the solve is below 0.85 of the landmark init's (seen with the solved
-# albedo and light). The run-shot.sh run over all 120 frames measured 0.627 (0.0813 -> 0.0510).
+# albedo and light). The run-shot.sh run over all 120 frames measured 0.627 (0.0813 -> 0.0510); these 12 frames
+# measure 0.42 (0.0848 -> 0.0356).
 set -euo pipefail
 batch=$1 rig=$2 shot=$3 out=$4
 rm -rf "$out"

@@ -24,9 +24,9 @@ def find(node, label):
             return s["actors"][0]
     raise SystemExit("no solution " + label)
 init, solve = find(doc, "init"), find(doc, "solve")
-# Measured (AMD EPYC, 2 cores, PoCL): init 3.22 px, 3.62 deg, MAE 0.116, 1.04 mm aligned; solve 1.39 px, 1.52 deg,
-# MAE 0.045, 0.57 mm aligned (5.3 mm before alignment: the depth is 5.6 mm off).
-bounds = {"reprojection_px": 2.1, "rotation_deg": 2.3, "weight_mae": 0.068, "aligned_mm": 0.86}
+# Measured (AMD EPYC, 2 cores, PoCL): init 3.22 px, 3.62 deg, MAE 0.116, 1.04 mm aligned; solve 1.16 px, 1.33 deg,
+# MAE 0.022, 0.39 mm aligned (4.3 mm before alignment: the depth is 4.5 mm off).
+bounds = {"reprojection_px": 1.75, "rotation_deg": 2.0, "weight_mae": 0.033, "aligned_mm": 0.59}
 failed = []
 for key in ("reprojection_px", "rotation_deg", "weight_mae"):
     if not solve[key] < init[key]:

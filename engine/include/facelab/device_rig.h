@@ -9,6 +9,7 @@
 
 #include "facelab/compute.h"
 #include "facelab/linearize.h"
+#include "facelab/normal_derivatives.h"
 #include "facelab/normals.h"
 #include "facelab/rig.h"
 #include "facelab/rig_eval.h"
@@ -39,12 +40,18 @@ class DeviceRig {
   PixelRegion sample_window(const Intrinsics& camera, int margin) const;
 
   DeviceFrameInputs inputs(const Pose& pose, const Intrinsics& camera, const ShLight& light) const;
+  // The same with the normal derivatives along `table` at the last evaluation (`pose` must be its pose), for
+  // DeviceTermKernel::linearize; computed on each call.
+  DeviceFrameInputs linearization_inputs(const Pose& pose, const Intrinsics& camera, const ShLight& light,
+                                         const ColumnTable& table);
 
   // Host copies of the last evaluation, for the twin: camera positions, camera-space normals.
   struct HostCopies {
     std::vector<float> camera_positions, normals, pixels;
   };
   HostCopies read() const;
+  // Host copies for the twin: normal_derivatives_twin over the same vertices.
+  std::vector<float> host_normal_derivatives(const HostCopies& host, const ColumnTable& table, const Pose& pose) const;
   const std::vector<float>& host_deltas() const;  // the device's delta layout, made on first use
 
   const Rig& rig() const { return rig_; }
@@ -57,7 +64,9 @@ class DeviceRig {
   compute::Context& context_;
   const Rig& rig_;
   RigEvaluator evaluator_;
+  VertexTriangles adjacency_;  // the normals' rows (opaque triangles)
   NormalsKernel normals_;
+  std::unique_ptr<NormalDerivativesKernel> normal_derivatives_;
   Rasteriser rasteriser_;
   std::vector<std::int32_t> opaque_;
   std::vector<std::uint8_t> sampleable_;  // per triangle id

@@ -28,8 +28,8 @@ struct BlockGradientCheck {
   double relative_error = 0;
 };
 
-// For a device term at frozen samples, through the twin (the rig evaluated on the host, normals held at the
-// linearisation point and turned with the pose, as the Jacobian holds them). The cost is λΣρ(r) with the
+// For a device term at frozen samples, through the twin (the rig and its vertex normals evaluated on the host at
+// every moved state: the full model, normals included, as the Jacobian differentiates it). The cost is λΣρ(r) with the
 // term's robust loss, whose gradient is the IRLS-weighted JᵀWr. Blocks the layout leaves out are skipped.
 std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term, const Rig& rig, int identity_modes,
                                                            const SurfaceSamples& samples, const PlateWindow& plate,

@@ -87,6 +87,10 @@ struct DeviceFrameInputs {
   const cl::Buffer* triangles = nullptr;         // the rig's triangles
   const cl::Buffer* deltas = nullptr;            // RigEvaluator::deltas()
   int shape_stride = 0;
+  // For linearize(): NormalDerivativesKernel::derivatives() at this evaluation along the same column table, and
+  // the rig's vertex count (its layout).
+  const cl::Buffer* normal_derivatives = nullptr;
+  int vertex_count = 0;
   Pose pose;
   Intrinsics camera;                             // of the pyramid level
   ShLight light{};
@@ -100,6 +104,8 @@ struct TwinFrameInputs {
   const std::vector<std::int32_t>* triangles = nullptr;
   const std::vector<float>* deltas = nullptr;    // same layout as on the device
   int shape_stride = 0;
+  const std::vector<float>* normal_derivatives = nullptr;  // normal_derivatives_twin, for linearize_twin
+  int vertex_count = 0;
   Pose pose;
   Intrinsics camera;
   ShLight light{};

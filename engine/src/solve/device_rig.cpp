@@ -13,8 +13,8 @@ DeviceRig::DeviceRig(compute::Context& context, const Rig& rig, int identity_mod
     : context_(context),
       rig_(rig),
       evaluator_(context, rig, identity_modes),
-      normals_(context, rig.triangles, rig.vertex_count,
-               build_vertex_triangles(rig.triangles, rig.vertex_count, opaque_triangles(rig))),
+      adjacency_(build_vertex_triangles(rig.triangles, rig.vertex_count, opaque_triangles(rig))),
+      normals_(context, rig.triangles, rig.vertex_count, adjacency_),
       rasteriser_(context),
       opaque_(opaque_triangles(rig)),
       sampleable_(rig.triangle_count(), 0) {
@@ -31,6 +31,7 @@ DeviceRig::DeviceRig(compute::Context& context, const Rig& rig, int identity_mod
   }
   for (int v = 0; v < rig.vertex_count; ++v)
     if (used[v]) sample_vertices_.push_back(v);
+  normal_derivatives_ = std::make_unique<NormalDerivativesKernel>(context, rig.triangles, rig.vertex_count, adjacency_);
   triangles_ = compute::upload(context, rig.triangles, "the rig's triangles");
   opaque_ids_ = compute::upload(context, opaque_, "the opaque triangle ids");
   set_albedo(std::vector<float>(3 * std::size_t(rig.vertex_count), 0.5f));
@@ -79,9 +80,11 @@ SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples
   long covered = 0;
   for (std::int32_t t : visibility_.triangle) covered += t >= 0 && sampleable_[t];
   const int stride = covered <= max_samples ? 1 : static_cast<int>(std::ceil(std::sqrt(double(covered) / max_samples)));
-  for (int y = region.y0; y < region.y1; y += 1) {
-    if ((y - region.y0) % stride) continue;
-    for (int x = region.x0; x < region.x1; x += stride) {
+  // The grid is anchored to the plate's pixels, not to the region: a region that moves by a pixel between two
+  // linearisations keeps sampling the same pixels, so their costs stay comparable.
+  const auto first_on_grid = [stride](int from) { return (from + stride - 1) / stride * stride; };
+  for (int y = first_on_grid(region.y0); y < region.y1; y += stride) {
+    for (int x = first_on_grid(region.x0); x < region.x1; x += stride) {
       const long i = long(y - region.y0) * region.width() + (x - region.x0);
       const std::int32_t t = visibility_.triangle[i];
       if (t < 0 || !sampleable_[t]) continue;
@@ -91,6 +94,14 @@ SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples
       samples.barycentrics.push_back(visibility_.barycentrics[2 * i + 1]);
     }
   }
+  // The linearisation differentiates the normals of these samples' vertices only.
+  std::vector<std::uint8_t> read(rig_.vertex_count, 0);
+  for (std::int32_t t : samples.triangles)
+    for (int k = 0; k < 3; ++k) read[rig_.triangles[3 * t + k]] = 1;
+  std::vector<int> vertices;
+  for (int v = 0; v < rig_.vertex_count; ++v)
+    if (read[v]) vertices.push_back(v);
+  normal_derivatives_->set_vertices(vertices);
   return samples;
 }
 
@@ -106,6 +117,22 @@ DeviceFrameInputs DeviceRig::inputs(const Pose& pose, const Intrinsics& camera, 
   in.camera = camera;
   in.light = light;
   return in;
+}
+
+DeviceFrameInputs DeviceRig::linearization_inputs(const Pose& pose, const Intrinsics& camera, const ShLight& light,
+                                                  const ColumnTable& table) {
+  normal_derivatives_->compute(evaluator_.camera_positions(), evaluator_.deltas(), evaluator_.shape_stride(), table,
+                               pose);
+  DeviceFrameInputs in = inputs(pose, camera, light);
+  in.normal_derivatives = &normal_derivatives_->derivatives();
+  in.vertex_count = rig_.vertex_count;
+  return in;
+}
+
+std::vector<float> DeviceRig::host_normal_derivatives(const HostCopies& host, const ColumnTable& table,
+                                                      const Pose& pose) const {
+  return normal_derivatives_twin(host.camera_positions, rig_.triangles, adjacency_, normal_derivatives_->vertices(), host_deltas(),
+                                 evaluator_.shape_stride(), table, pose);
 }
 
 DeviceRig::HostCopies DeviceRig::read() const {

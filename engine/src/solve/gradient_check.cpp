@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "facelab/normal_derivatives.h"
 #include "facelab/normals.h"
 #include "facelab/rig_eval.h"
 #include "facelab/vertex_visibility.h"
@@ -31,15 +32,16 @@ struct TwinState {
 class TwinCost {
  public:
   TwinCost(const LossTerm& term, const Rig& rig, int identity_modes, const SurfaceSamples& samples,
-           const PlateWindow& plate, const std::vector<float>& albedo, const FrameParameters& base,
-           const Intrinsics& camera)
+           const PlateWindow& plate, const std::vector<float>& albedo, const Intrinsics& camera)
       : term_(term), rig_(rig), modes_(identity_modes), samples_(samples), plate_(plate), albedo_(albedo),
         camera_(camera), coupling_(WeightCoupling::of(rig.expression_names)) {
     deltas_ = stacked_deltas(rig, identity_modes, stride_);
-    base_matrix_ = base.pose.matrix();
-    const auto positions = evaluate_rig_twin(rig, modes_, coefficients(base), base.pose, camera).camera_positions;
-    base_normals_ = compute_normals_twin(positions, rig.triangles,
-                                         build_vertex_triangles(rig.triangles, rig.vertex_count, opaque_triangles(rig)));
+    adjacency_ = build_vertex_triangles(rig.triangles, rig.vertex_count, opaque_triangles(rig));
+    std::vector<std::uint8_t> read(rig.vertex_count, 0);
+    for (std::int32_t t : samples.triangles)
+      for (int k = 0; k < 3; ++k) read[rig.triangles[3 * t + k]] = 1;
+    for (int v = 0; v < rig.vertex_count; ++v)
+      if (read[v]) sample_vertices_.push_back(v);
   }
 
   RigCoefficients coefficients(const FrameParameters& p) const {
@@ -52,18 +54,7 @@ class TwinCost {
 
   TwinFrameInputs inputs(const FrameParameters& p, TwinState& state) const {
     state.positions = evaluate_rig_twin(rig_, modes_, coefficients(p), p.pose, camera_).camera_positions;
-    // n(θ) = M(θ)·M(θ₀)ᵀ·n(θ₀): turned with the pose, held fixed in the weights and identity.
-    const Mat3 m = p.pose.matrix();
-    Mat3 turn{};
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        for (int k = 0; k < 3; ++k) turn[i][j] += m[i][k] * base_matrix_[j][k];
-    state.normals.resize(base_normals_.size());
-    for (std::size_t v = 0; v < base_normals_.size() / 3; ++v)
-      for (int i = 0; i < 3; ++i)
-        state.normals[3 * v + i] = static_cast<float>(turn[i][0] * base_normals_[3 * v] +
-                                                      turn[i][1] * base_normals_[3 * v + 1] +
-                                                      turn[i][2] * base_normals_[3 * v + 2]);
+    state.normals = compute_normals_twin(state.positions, rig_.triangles, adjacency_);
     TwinFrameInputs in;
     in.camera_positions = &state.positions;
     in.normals = &state.normals;
@@ -98,7 +89,13 @@ class TwinCost {
 
   NormalEquations linearize(const FrameParameters& p, const FrameColumns& layout) const {
     TwinState state;
-    return linearize_twin(term_, samples_, plate_, inputs(p, state), ColumnTable::build(layout, coupling_, p.weights));
+    TwinFrameInputs in = inputs(p, state);
+    const ColumnTable table = ColumnTable::build(layout, coupling_, p.weights);
+    const std::vector<float> normal_derivatives = normal_derivatives_twin(
+        state.positions, rig_.triangles, adjacency_, sample_vertices_, deltas_, stride_, table, p.pose);
+    in.normal_derivatives = &normal_derivatives;
+    in.vertex_count = rig_.vertex_count;
+    return linearize_twin(term_, samples_, plate_, in, table);
   }
 
  private:
@@ -112,8 +109,8 @@ class TwinCost {
   WeightCoupling coupling_;
   std::vector<float> deltas_;
   int stride_ = 0;
-  Mat3 base_matrix_{};
-  std::vector<float> base_normals_;
+  VertexTriangles adjacency_;
+  std::vector<int> sample_vertices_;
 };
 
 }  // namespace
@@ -123,7 +120,7 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
                                                            const std::vector<float>& albedo,
                                                            const FrameParameters& at, const FrameColumns& layout,
                                                            const Intrinsics& camera) {
-  const TwinCost twin(term, rig, identity_modes, samples, plate, albedo, at, camera);
+  const TwinCost twin(term, rig, identity_modes, samples, plate, albedo, camera);
   const NormalEquations eq = twin.linearize(at, layout);
   struct Block {
     const char* name;
@@ -133,7 +130,7 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
   std::vector<Block> blocks;
   if (layout.pose) {
     blocks.push_back({"pose rotation", 0, 3, 2e-4});
-    blocks.push_back({"pose translation", 3, 3, 5e-3});
+    blocks.push_back({"pose translation", 3, 3, 1e-3});
   }
   if (layout.weights) blocks.push_back({"weights", layout.weights_offset(), layout.expression_count, 5e-3});
   if (layout.light) blocks.push_back({"light", layout.light_offset(), 27, 2e-2});

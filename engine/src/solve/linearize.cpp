@@ -295,6 +295,8 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   const int columns = table.count();
   NormalEquations out(columns);
   if (samples_.count() == 0 || columns == 0) return out;
+  if (!frame.normal_derivatives || frame.vertex_count <= 0)
+    throw Error(ErrorKind::kUsage, "the linearisation needs the normal derivatives of its column table").kernel("linearize");
   cl::Kernel& kernel = linearize_kernel(columns);
   const int entries = upper_entries(columns);
   const int groups = (samples_.count() + samples_per_group_ - 1) / samples_per_group_;
@@ -330,6 +332,8 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   kernel.setArg(arg++, *frame.albedo);
   kernel.setArg(arg++, *frame.deltas);
   kernel.setArg(arg++, frame.shape_stride);
+  kernel.setArg(arg++, *frame.normal_derivatives);
+  kernel.setArg(arg++, frame.vertex_count);
   kernel.setArg(arg++, column_table_);
   kernel.setArg(arg++, column_coefficients_);
   kernel.setArg(arg++, entry_table_);
@@ -486,6 +490,8 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
                                AlbedoGradient* albedo_gradient, int vertex_count) {
   const int columns = table.count();
   NormalEquations out(columns);
+  if (!frame.normal_derivatives || frame.normal_derivatives->size() < 3 * std::size_t(frame.vertex_count) * columns)
+    throw Error(ErrorKind::kUsage, "the twin's linearisation needs the normal derivatives of its column table");
   const std::vector<float> params = term.parameters();
   const auto constants = frame_constants(frame.pose, frame.camera);
   if (albedo_gradient) albedo_gradient->assign(6 * std::size_t(vertex_count), 0.0f);
@@ -505,8 +511,9 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
       const double weight = double(lambda) * irls;
       out.cost += lambda * fl_robust_cost(kind, scale, r[m]);
       ++out.residuals;
-      float g[3], rotation[3];
+      float g[3], rotation[3], h[3];
       fl_row_header(&sample, &d, m, constants.data(), g, rotation);
+      fl_normal_chain(frame.normals->data(), v, w, sample.n, d.d_n[m], h);
       for (int c = 0; c < columns; ++c) {
         const int ckind = table.columns[4 * c], index = table.columns[4 * c + 1];
         if (ckind == FL_COLUMN_ROTATION) {
@@ -520,7 +527,10 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
           fl_geometric_direction(frame.deltas->data(), frame.shape_stride, v, w, table.columns[4 * c + 2],
                                  table.coefficients[2 * c], table.columns[4 * c + 3], table.coefficients[2 * c + 1],
                                  constants.data(), direction);
-          row[c] = double(g[0]) * direction[0] + double(g[1]) * direction[1] + double(g[2]) * direction[2];
+          float turn[3];
+          fl_normal_direction(frame.normal_derivatives->data(), frame.vertex_count, c, v, w, turn);
+          row[c] = double(g[0]) * direction[0] + double(g[1]) * direction[1] + double(g[2]) * direction[2] +
+                   (double(h[0]) * turn[0] + double(h[1]) * turn[1] + double(h[2]) * turn[2]);
         }
       }
       for (int i = 0; i < columns; ++i) {

@@ -139,7 +139,7 @@ SolvePolicy SolvePolicy::defaults() {
   p.terms = json::Value::parse(R"({
     "photometric": {"weight": 1.0, "robust": {"kind": "huber", "scale": 0.05}},
     "landmarks": {"weight": 0.00005, "sigma_px": 3.0, "min_confidence": 0.3, "robust": {"kind": "huber", "scale": 2.0}},
-    "sparsity": {"weight": 0.002, "epsilon": 0.02},
+    "sparsity": {"weight": 0.01, "epsilon": 0.02},
     "priors": {"identity": 0.002, "light": 0.001, "light_change": 0.05},
     "temporal": {"pose": 2.0, "weights": 0.2}
   })");
@@ -654,8 +654,8 @@ struct ActorSolver::Impl {
         DeviceTermKernel& kernel = *kernels[t];
         const auto start = Clock::now();
         load_samples(kernel, s);
-        const NormalEquations eq =
-            kernel.linearize(device.inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index)), table);
+        const NormalEquations eq = kernel.linearize(
+            device.linearization_inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index), table), table);
         timings.linearize_ms += kernel.last_kernel_ms();
         timings.reduction_ms += ms_since(start) - kernel.last_kernel_ms();
         ++timings.linearizations;
@@ -800,6 +800,25 @@ struct ActorSolver::Impl {
       if (small && !p.blocks.albedo) break;
     }
     return report;
+  }
+
+  // Sets frame `index`'s weights to `neighbour` unless its own weights cost less, each at the tracking's first
+  // pyramid level with its own samples (per 1000 residuals, so the two are comparable).
+  void choose_start(ActorState& state, int index, const std::vector<double>& neighbour) {
+    const int level = policy.tracking.levels.empty() ? 0 : policy.tracking.levels.front();
+    auto cost_with = [&](const std::vector<double>& weights) {
+      ActorState trial = state;
+      trial.frames[index].weights = weights;
+      Problem p = make_problem({index}, policy.tracking.blocks, !policy.per_frame_light, level, false);
+      prepare_frame(p, p.frames.front(), trial, true);
+      return cost(p, trial);
+    };
+    ActorFrame& f = state.frames[index];
+    if (f.weights.size() == neighbour.size() && cost_with(f.weights) < cost_with(neighbour)) {
+      log::debug("solve: frame ", f.frame, " starts from its own init's weights");
+      return;
+    }
+    f.weights = neighbour;
   }
 
   void gradient_checks(Problem& p, const ActorState& state, StageReport& report) {
@@ -1035,11 +1054,13 @@ std::vector<StageReport> ActorSolver::run(ActorState& state, const std::function
       previous = i;
       continue;
     }
-    // From its neighbour: the previous solved frame's weights and light, this frame's own landmark pose.
+    // From its neighbour's light and this frame's own landmark pose; the weights from the neighbour or from this
+    // frame's own init, whichever costs less: a blink or a jaw that moves faster than the frame rate leaves the
+    // neighbour's weights in a basin (a closed lid over an open eye) that the photometric term does not leave.
     const int from = previous >= 0 ? previous : state.keyframes.front();
-    f.weights = state.frames[from].weights;
     f.light = state.frames[from].light;
     try {
+      m.choose_start(state, i, state.frames[from].weights);
       const StageReport r = track(state, i);
       tracking.iterations += r.iterations;
       tracking.cost_before += r.cost_before;

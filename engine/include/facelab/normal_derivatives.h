@@ -1,0 +1,56 @@
+// The exact derivative of the vertex normals (facelab/normals.h) along each geometric column of a frame's
+// column table (expression weights, identity modes), for the vertices that samples read: the normal part of a
+// weights or identity row of the linearisation (kernels/normal_derivatives.cl), on the device and in the twin.
+// `adjacency` must outlive the kernel.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "facelab/camera.h"
+#include "facelab/compute.h"
+#include "facelab/linearize.h"
+#include "facelab/normals.h"
+
+namespace facelab {
+
+class NormalDerivativesKernel {
+ public:
+  // `adjacency`: the rows the normals were computed with.
+  NormalDerivativesKernel(compute::Context& context, const std::vector<std::int32_t>& triangles, int vertex_count,
+                          const VertexTriangles& adjacency);
+
+  // The vertices whose derivatives compute() makes (the others stay 0): those the samples read.
+  void set_vertices(const std::vector<int>& vertices);
+  const std::vector<int>& vertices() const { return vertices_list_; }
+
+  // At the camera-space `positions` of the evaluation with rotation `pose`, along `table`'s columns through
+  // `deltas` (RigEvaluator::deltas(), `shape_stride` floats per shape). Runs the kernel and waits for it.
+  void compute(const cl::Buffer& positions, const cl::Buffer& deltas, int shape_stride, const ColumnTable& table,
+               const Pose& pose);
+  // table.count() × vertex_count × 3 floats, column-major (shared/linearize.h's fl_normal_direction).
+  const cl::Buffer& derivatives() const { return derivatives_; }
+  std::vector<float> read() const;
+  double last_kernel_ms() const { return last_kernel_ms_; }
+
+ private:
+  compute::Context& context_;
+  const VertexTriangles& adjacency_;
+  int vertex_count_ = 0, columns_ = 0, triangle_total_ = 0;
+  std::vector<int> vertices_list_, triangle_list_;
+  cl::Buffer triangles_, offsets_, incident_, vertices_, triangle_list_buffer_, slot_, column_table_,
+      column_coefficients_, frame_, triangle_derivatives_, derivatives_;
+  std::size_t derivatives_bytes_ = 0, triangle_derivatives_bytes_ = 0, column_table_bytes_ = 0,
+              column_coefficients_bytes_ = 0;
+  cl::Kernel triangle_kernel_, kernel_;
+  double last_kernel_ms_ = 0;
+};
+
+// The twin, in the same order and layout (0 for the vertices not listed and the columns that are not geometric).
+std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
+                                           const std::vector<std::int32_t>& triangles,
+                                           const VertexTriangles& adjacency, const std::vector<int>& vertices,
+                                           const std::vector<float>& deltas, int shape_stride,
+                                           const ColumnTable& table, const Pose& pose);
+
+}  // namespace facelab

@@ -1,0 +1,179 @@
+#include "facelab/normal_derivatives.h"
+
+#include <algorithm>
+#include <type_traits>
+
+#include "facelab/error.h"
+#include "shared/linearize.h"
+#include "shared/normals.h"
+
+namespace facelab {
+namespace {
+
+constexpr const char* kKernel = "vertex_normal_derivatives";
+
+}  // namespace
+
+NormalDerivativesKernel::NormalDerivativesKernel(compute::Context& context, const std::vector<std::int32_t>& triangles,
+                                                 int vertex_count, const VertexTriangles& adjacency)
+    : context_(context), adjacency_(adjacency), vertex_count_(vertex_count),
+      triangle_total_(static_cast<int>(triangles.size() / 3)) {
+  if (adjacency.offsets.size() != static_cast<std::size_t>(vertex_count) + 1)
+    throw Error(ErrorKind::kValidation, "vertex→triangle rows for " + std::to_string(adjacency.offsets.size() - 1) +
+                                            " vertices, not " + std::to_string(vertex_count))
+        .kernel(kKernel);
+  triangles_ = compute::upload(context, triangles, "the triangles");
+  offsets_ = compute::upload(context, adjacency.offsets, "the vertex→triangle offsets");
+  incident_ = compute::upload(context, adjacency.triangles, "the vertex→triangle lists");
+  cl_int status = CL_SUCCESS;
+  frame_ = cl::Buffer(context.context(), CL_MEM_READ_ONLY, FL_FRAME_FLOATS * sizeof(float), nullptr, &status);
+  compute::check(status, "allocating the frame constants", kKernel);
+  triangle_kernel_ = context_.kernel("normal_derivatives.cl", "triangle_normal_derivatives");
+  kernel_ = context_.kernel("normal_derivatives.cl", kKernel);
+  set_vertices({});
+}
+
+void NormalDerivativesKernel::set_vertices(const std::vector<int>& vertices) {
+  std::vector<std::int32_t> slot(std::max(triangle_total_, 1), -1);
+  triangle_list_.clear();
+  for (int v : vertices) {
+    if (v < 0 || v >= vertex_count_)
+      throw Error(ErrorKind::kValidation, "vertex " + std::to_string(v) + " is not one of the " +
+                                              std::to_string(vertex_count_))
+          .kernel(kKernel);
+    for (int r = adjacency_.offsets[v]; r < adjacency_.offsets[v + 1]; ++r) {
+      const int t = adjacency_.triangles[r];
+      if (slot[t] >= 0) continue;
+      slot[t] = static_cast<std::int32_t>(triangle_list_.size());
+      triangle_list_.push_back(t);
+    }
+  }
+  vertices_list_ = vertices;
+  vertices_ = compute::upload(context_, vertices_list_, "the differentiated vertices");
+  triangle_list_buffer_ = compute::upload(context_, triangle_list_, "the differentiated triangles");
+  slot_ = compute::upload(context_, slot, "the triangle slots");
+}
+
+void NormalDerivativesKernel::compute(const cl::Buffer& positions, const cl::Buffer& deltas, int shape_stride,
+                                      const ColumnTable& table, const Pose& pose) {
+  const cl::CommandQueue& queue = context_.queue();
+  const int columns = std::max(table.count(), 1);
+  const std::size_t bytes = sizeof(float) * 3 * std::size_t(std::max(vertex_count_, 1)) * columns;
+  cl_int status = CL_SUCCESS;
+  if (bytes > derivatives_bytes_) {
+    derivatives_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &status);
+    compute::check(status, "allocating the normal derivatives", kKernel);
+    derivatives_bytes_ = bytes;
+  }
+  // Entries the kernel does not write (vertices not listed, columns that are not geometric) read as 0.
+  compute::check(queue.enqueueFillBuffer(derivatives_, 0.0f, 0, bytes), "clearing the normal derivatives", kKernel);
+  columns_ = table.count();
+  const auto put = [&](cl::Buffer& buffer, std::size_t& capacity, const auto& values, const char* what) {
+    using T = typename std::decay_t<decltype(values)>::value_type;
+    const std::size_t size = std::max<std::size_t>(values.size(), 1) * sizeof(T);
+    if (size > capacity) {
+      buffer = cl::Buffer(context_.context(), CL_MEM_READ_ONLY, size, nullptr, &status);
+      compute::check(status, std::string("allocating ") + what, kKernel);
+      capacity = size;
+    }
+    if (!values.empty())
+      compute::check(queue.enqueueWriteBuffer(buffer, CL_TRUE, 0, values.size() * sizeof(T), values.data()),
+                     std::string("writing ") + what, kKernel);
+  };
+  put(column_table_, column_table_bytes_, table.columns, "the column table");
+  put(column_coefficients_, column_coefficients_bytes_, table.coefficients, "the column coefficients");
+  const auto constants = frame_constants(pose, Intrinsics{});
+  compute::check(queue.enqueueWriteBuffer(frame_, CL_TRUE, 0, sizeof(float) * constants.size(), constants.data()),
+                 "writing the frame constants", kKernel);
+  const int list_count = static_cast<int>(vertices_list_.size());
+  const int triangle_count = static_cast<int>(triangle_list_.size());
+  last_kernel_ms_ = 0;
+  if (list_count == 0 || table.count() == 0) return;
+  const std::size_t triangle_bytes = sizeof(float) * 3 * std::size_t(triangle_count) * table.count();
+  if (triangle_bytes > triangle_derivatives_bytes_) {
+    triangle_derivatives_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, triangle_bytes, nullptr, &status);
+    compute::check(status, "allocating the triangle normal derivatives", "triangle_normal_derivatives");
+    triangle_derivatives_bytes_ = triangle_bytes;
+  }
+  int arg = 0;
+  triangle_kernel_.setArg(arg++, positions);
+  triangle_kernel_.setArg(arg++, triangles_);
+  triangle_kernel_.setArg(arg++, triangle_list_buffer_);
+  triangle_kernel_.setArg(arg++, triangle_count);
+  triangle_kernel_.setArg(arg++, deltas);
+  triangle_kernel_.setArg(arg++, shape_stride);
+  triangle_kernel_.setArg(arg++, column_table_);
+  triangle_kernel_.setArg(arg++, column_coefficients_);
+  triangle_kernel_.setArg(arg++, frame_);
+  triangle_kernel_.setArg(arg++, triangle_derivatives_);
+  const auto run = [&](cl::Kernel& kernel, int count, const char* name) {
+    const std::size_t items = (std::size_t(count) + 63) / 64 * 64;
+    cl::Event event;
+    compute::check(queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(items, std::size_t(table.count())),
+                                              cl::NDRange(64, 1), nullptr, &event),
+                   std::string("enqueueing ") + name, name);
+    compute::check(event.wait(), std::string("running ") + name, name);
+    last_kernel_ms_ += compute::elapsed_ms(event);
+  };
+  run(triangle_kernel_, triangle_count, "triangle_normal_derivatives");
+  arg = 0;
+  kernel_.setArg(arg++, positions);
+  kernel_.setArg(arg++, triangles_);
+  kernel_.setArg(arg++, offsets_);
+  kernel_.setArg(arg++, incident_);
+  kernel_.setArg(arg++, slot_);
+  kernel_.setArg(arg++, triangle_count);
+  kernel_.setArg(arg++, vertices_);
+  kernel_.setArg(arg++, list_count);
+  kernel_.setArg(arg++, vertex_count_);
+  kernel_.setArg(arg++, column_table_);
+  kernel_.setArg(arg++, triangle_derivatives_);
+  kernel_.setArg(arg++, derivatives_);
+  run(kernel_, list_count, kKernel);
+}
+
+std::vector<float> NormalDerivativesKernel::read() const {
+  std::vector<float> out(3 * std::size_t(vertex_count_) * columns_);
+  if (out.empty()) return out;
+  compute::check(context_.queue().enqueueReadBuffer(derivatives_, CL_TRUE, 0, sizeof(float) * out.size(), out.data()),
+                 "reading the normal derivatives", kKernel);
+  return out;
+}
+
+std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
+                                           const std::vector<std::int32_t>& triangles,
+                                           const VertexTriangles& adjacency, const std::vector<int>& vertices,
+                                           const std::vector<float>& deltas, int shape_stride,
+                                           const ColumnTable& table, const Pose& pose) {
+  const int vertex_count = static_cast<int>(adjacency.offsets.size()) - 1;
+  std::vector<float> out(3 * std::size_t(vertex_count) * table.count(), 0.0f);
+  const auto frame = frame_constants(pose, Intrinsics{});
+  for (int column = 0; column < table.count(); ++column) {
+    if (table.columns[4 * column] != FL_COLUMN_GEOMETRIC) continue;
+    const int shape_a = table.columns[4 * column + 2], shape_b = table.columns[4 * column + 3];
+    const float coef_a = table.coefficients[2 * column], coef_b = table.coefficients[2 * column + 1];
+    for (int v : vertices) {
+      float sum[3] = {0.0f, 0.0f, 0.0f}, dsum[3] = {0.0f, 0.0f, 0.0f};
+      for (int r = adjacency.offsets[v]; r < adjacency.offsets[v + 1]; ++r) {
+        const std::int32_t* corner = &triangles[3 * std::size_t(adjacency.triangles[r])];
+        float d[3][3];
+        for (int k = 0; k < 3; ++k) {
+          float delta[3];
+          fl_shape_delta(deltas.data(), shape_stride, corner[k], shape_a, coef_a, shape_b, coef_b, delta);
+          fl_rotate(frame.data(), delta, d[k]);
+        }
+        const float* p0 = &positions[3 * std::size_t(corner[0])];
+        const float* p1 = &positions[3 * std::size_t(corner[1])];
+        const float* p2 = &positions[3 * std::size_t(corner[2])];
+        normals_add_triangle(p0, p1, p2, sum);
+        float dface[3] = {0.0f, 0.0f, 0.0f};
+        normals_add_triangle_derivative(p0, p1, p2, d[0], d[1], d[2], dface);
+        for (int c = 0; c < 3; ++c) dsum[c] = dsum[c] + dface[c];
+      }
+      normals_normalise_derivative(sum, dsum, &out[(std::size_t(column) * vertex_count + v) * 3]);
+    }
+  }
+  return out;
+}
+
+}  // namespace facelab

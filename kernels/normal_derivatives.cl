@@ -3,11 +3,12 @@
    motion R·(coef_a Δ_a + coef_b Δ_b), in two gathers (never a float scatter):
    1. triangle_normal_derivatives: per (listed triangle, column), its cross product (p1 − p0) × (p2 − p0)
       differentiated, so that each triangle's corners are read once per column rather than once per vertex;
-   2. vertex_normal_derivatives: per (listed vertex, column), the sums over its incident triangles in increasing
-      id, as kernels/normals.cl sums them, then the normalisation differentiated.
+   2. vertex_normal_derivatives: per (listed vertex, column), the sum over its incident triangles in increasing
+      id, as kernels/normals.cl sums them, then the normalisation differentiated at the normal and length that
+      kernels/normals.cl kept.
    kernels/linearize.cl chains them into the rows (fl_normal_direction). Twin: normal_derivatives_twin, in the
-   same order. Columns that are not geometric are left as they are (zero). Output: column-major, vertex_count × 3
-   floats per column. */
+   same order. Output: column-major, vertex_count × 3 floats per column, written for the listed vertices of the
+   geometric columns only (the rows the samples read). */
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "shared/linearize.h"
@@ -42,7 +43,7 @@ __kernel void triangle_normal_derivatives(__global const float* positions, __glo
 }
 
 /* slot: per rig triangle, its index in the triangle list (every triangle incident to a listed vertex has one). */
-__kernel void vertex_normal_derivatives(__global const float* positions, __global const int* triangles,
+__kernel void vertex_normal_derivatives(__global const float* normals, __global const float* lengths,
                                         __global const int* offsets, __global const int* incident,
                                         __global const int* slot, int triangle_count,
                                         __global const int* vertex_list, int list_count, int vertex_count,
@@ -52,21 +53,14 @@ __kernel void vertex_normal_derivatives(__global const float* positions, __globa
   const int column = get_global_id(1);
   if (item >= list_count || column_table[4 * column] != FL_COLUMN_GEOMETRIC) return;
   const int v = vertex_list[item];
-  float sum[3] = {0.0f, 0.0f, 0.0f}, dsum[3] = {0.0f, 0.0f, 0.0f};
+  float dsum[3] = {0.0f, 0.0f, 0.0f};
   __global const float* dfaces = triangle_derivatives + (long)column * triangle_count * 3;
   for (int r = offsets[v]; r < offsets[v + 1]; ++r) {
-    const int t = incident[r];
-    float p[3][3];
-    for (int k = 0; k < 3; ++k) {
-      const int u = triangles[3 * t + k];
-      for (int c = 0; c < 3; ++c) p[k][c] = positions[3 * u + c];
-    }
-    normals_add_triangle(p[0], p[1], p[2], sum);
-    __global const float* dface = dfaces + 3 * (long)slot[t];
+    __global const float* dface = dfaces + 3 * (long)slot[incident[r]];
     for (int c = 0; c < 3; ++c) dsum[c] = dsum[c] + dface[c];
   }
   float dn[3];
-  normals_normalise_derivative(sum, dsum, dn);
+  normals_normalise_derivative(normals + 3 * v, lengths[v], dsum, dn);
   __global float* out = derivatives + ((long)column * vertex_count + v) * 3;
   out[0] = dn[0];
   out[1] = dn[1];

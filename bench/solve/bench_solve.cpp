@@ -1,7 +1,7 @@
 // bench_solve: the photometric solve (ActorSolver, default policy) on synthetic ICT frames made here by FaceLab's
 // own image model (RigRenderer over the synthetic background, sensor noise), at 640×480 and 1920×1080: per
 // tracked frame (ActorSolver::track from a perturbed state: about 1.4°, 6 mm and 0.05 in every weight) the
-// linearisation split into render / kernel / host, the LM steps, the cost evaluations, iterations and s/frame;
+// linearisation split into render / normal derivatives / kernel / host, the LM steps, the cost evaluations, iterations and s/frame;
 // the keyframe stages (ActorSolver::solve_keyframes, 4 frames, an unknown actor); and the linearisation kernel
 // alone (DeviceTermKernel::linearize on fixed samples, 86 and 136 columns) against its twin and as a fraction of
 // the FMA peak measured in the same run (bench/peak).
@@ -112,6 +112,7 @@ ActorInputs inputs_of(const Rig& rig, const Scene& scene, bool unknown_actor) {
 ActorSolver::Timings minus(const ActorSolver::Timings& a, const ActorSolver::Timings& b) {
   ActorSolver::Timings d;
   d.render_ms = a.render_ms - b.render_ms;
+  d.normal_derivatives_ms = a.normal_derivatives_ms - b.normal_derivatives_ms;
   d.linearize_ms = a.linearize_ms - b.linearize_ms;
   d.reduction_ms = a.reduction_ms - b.reduction_ms;
   d.combine_ms = a.combine_ms - b.combine_ms;
@@ -141,14 +142,15 @@ json::Value bench_tracking(compute::Context& context, const PluginHost& host, co
   state.light = light;
   // A first frame outside the timing: it builds the kernels for this column count.
   solver.track(state, 0);
-  std::vector<double> total, render, kernel, reduction, combine, step, cost, other, iterations, linearizations, costs,
-      rotation_after;
+  std::vector<double> total, render, normal_derivatives, kernel, reduction, combine, step, cost, other, iterations,
+      linearizations, costs, rotation_after;
   for (int i = 1; i <= tracked && i < static_cast<int>(scene.truth.size()); ++i) {
     const ActorSolver::Timings before = solver.timings();
     const StageReport r = solver.track(state, i);
     const ActorSolver::Timings d = minus(solver.timings(), before);
     total.push_back(r.seconds);
     render.push_back(d.render_ms);
+    normal_derivatives.push_back(d.normal_derivatives_ms);
     kernel.push_back(d.linearize_ms);
     reduction.push_back(d.reduction_ms);
     combine.push_back(d.combine_ms);
@@ -157,7 +159,8 @@ json::Value bench_tracking(compute::Context& context, const PluginHost& host, co
     iterations.push_back(r.iterations);
     linearizations.push_back(d.linearizations);
     costs.push_back(d.cost_evaluations);
-    other.push_back(1000 * r.seconds - (d.render_ms + d.linearize_ms + d.reduction_ms + d.combine_ms + d.step_ms + d.cost_ms));
+    other.push_back(1000 * r.seconds - (d.render_ms + d.normal_derivatives_ms + d.linearize_ms + d.reduction_ms +
+                                        d.combine_ms + d.step_ms + d.cost_ms));
     rotation_after.push_back(rotation_difference_deg(state.frames[i].pose, scene.truth[i].pose));
   }
   const double s = median(total);
@@ -165,6 +168,7 @@ json::Value bench_tracking(compute::Context& context, const PluginHost& host, co
           {"seconds_per_frame", s},
           {"seconds_per_frame_min", *std::min_element(total.begin(), total.end())},
           {"render_ms", median(render)},
+          {"normal_derivatives_ms", median(normal_derivatives)},
           {"kernel_ms", median(kernel)},
           {"host_reduction_ms", median(reduction)},
           {"combine_ms", median(combine)},
@@ -412,7 +416,7 @@ int run(int argc, char** argv) {
                          {"reduction_fraction_of_fma_peak_at_least", kReductionTargetFraction},
                          {"tracking_met", hd_s <= kTrackingTargetS},
                          {"reduction_met", fraction >= kReductionTargetFraction}});
-  report.print_table({"size", "seconds_per_frame", "render_ms", "kernel_ms", "host_reduction_ms", "combine_ms",
+  report.print_table({"size", "seconds_per_frame", "render_ms", "normal_derivatives_ms", "kernel_ms", "host_reduction_ms", "combine_ms",
                       "step_ms", "cost_ms", "other_ms", "iterations", "linearizations", "cost_evaluations",
                       "keyframe_stages_s"});
   for (const json::Value& k : kernels)

@@ -22,12 +22,14 @@ FL_FN void normals_add_triangle(const float* p0, const float* p1, const float* p
   sum[2] = sum[2] + (a[0] * b[1] - a[1] * b[0]);
 }
 
-FL_FN void normals_normalise(const float* sum, float* normal) {
+/* Returns |sum|, which the derivative below needs. */
+FL_FN float normals_normalise(const float* sum, float* normal) {
   const float length = NORMALS_SQRT(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
   const float scale = length > 0.0f ? 1.0f / length : 0.0f;
   normal[0] = sum[0] * scale;
   normal[1] = sum[1] * scale;
   normal[2] = sum[2] * scale;
+  return length;
 }
 
 /* normals_add_triangle's term differentiated along d_k, the motion of corner p_k: (d1 − d0) × b + a × (d2 − d0). */
@@ -42,11 +44,10 @@ FL_FN void normals_add_triangle_derivative(const float* p0, const float* p1, con
   sum[2] = sum[2] + ((da[0] * b[1] - da[1] * b[0]) + (a[0] * db[1] - a[1] * db[0]));
 }
 
-/* normals_normalise differentiated at `sum` along `dsum`: (I − n nᵀ) dsum / |sum|, or 0 when the sum is. */
-FL_FN void normals_normalise_derivative(const float* sum, const float* dsum, float* dnormal) {
-  const float length = NORMALS_SQRT(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+/* normals_normalise differentiated along `dsum`, from its normal n and length |sum|: (I − n nᵀ) dsum / |sum|,
+   or 0 when the sum is. n is read through FL_GLOBAL: the derivative kernel takes it from the normals buffer. */
+FL_FN void normals_normalise_derivative(FL_GLOBAL const float* n, float length, const float* dsum, float* dnormal) {
   const float scale = length > 0.0f ? 1.0f / length : 0.0f;
-  const float n[3] = {sum[0] * scale, sum[1] * scale, sum[2] * scale};
   const float along = (n[0] * dsum[0] + n[1] * dsum[1]) + n[2] * dsum[2];
   for (int c = 0; c < 3; ++c) dnormal[c] = (dsum[c] - along * n[c]) * scale;
 }

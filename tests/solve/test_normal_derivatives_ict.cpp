@@ -37,7 +37,8 @@ class NormalDerivativesIct : public ::testing::Test {
     const int weights = layout_.weights_offset(), identity = layout_.identity_offset();
     if (column >= identity) s.identity[column - identity] += h;
     else s.weights[column - weights] += h;
-    const auto positions = evaluate_rig_twin(*frame_.rig, 50, frame_.coefficients(s), s.pose, frame_.camera).camera_positions;
+    const auto positions =
+        evaluate_rig_twin(*frame_.rig, 50, frame_.coefficients(s), s.pose, frame_.camera).camera_positions;
     return compute_normals_twin(positions, frame_.rig->triangles,
                                 build_vertex_triangles(frame_.rig->triangles, frame_.rig->vertex_count,
                                                        opaque_triangles(*frame_.rig)));
@@ -75,24 +76,25 @@ TEST_F(NormalDerivativesIct, DeviceEqualsTheTwin) {
   ASSERT_EQ(frame_.context.queue().enqueueReadBuffer(*in.normal_derivatives, CL_TRUE, 0,
                                                        sizeof(float) * device.size(), device.data()),
             CL_SUCCESS);
+  // Every column is geometric; the rows of the samples' vertices are the defined ones.
+  const std::vector<int> vertices = samples_.vertices(frame_.rig->triangles, frame_.rig->vertex_count);
   double worst = 0, largest = 0;
-  for (std::size_t i = 0; i < expected.size(); ++i) {
-    worst = std::max(worst, double(std::fabs(device[i] - expected[i])));
-    largest = std::max(largest, double(std::fabs(expected[i])));
-  }
-  std::printf("device vs twin over %d columns: %.2e of the largest derivative %.3e\n", table_.count(),
-              worst / largest, largest);
+  for (int column = 0; column < table_.count(); ++column)
+    for (int v : vertices)
+      for (int c = 0; c < 3; ++c) {
+        const std::size_t i = (std::size_t(column) * frame_.rig->vertex_count + v) * 3 + c;
+        worst = std::max(worst, double(std::fabs(device[i] - expected[i])));
+        largest = std::max(largest, double(std::fabs(expected[i])));
+      }
+  std::printf("device vs twin over %d columns × %zu vertices: %.2e of the largest derivative %.3e\n",
+              table_.count(), vertices.size(), worst / largest, largest);
   EXPECT_GT(largest, 0.0);
   EXPECT_LT(worst, 1e-5 * largest);
 }
 
 TEST_F(NormalDerivativesIct, TwinAgreesWithFiniteDifferencesOfTheNormals) {
   const std::vector<float> derivatives = twin();
-  vertices_ = {};
-  for (int v = 0; v < frame_.rig->vertex_count; ++v)
-    if (derivatives[(std::size_t(layout_.weights_offset() + frame_.rig->expression_index("jawOpen")) *
-                         frame_.rig->vertex_count + v) * 3] != 0.0f)
-      vertices_.push_back(v);
+  vertices_ = samples_.vertices(frame_.rig->triangles, frame_.rig->vertex_count);
   ASSERT_GT(vertices_.size(), 500u);
   for (const char* name : {"jawOpen", "mouthClose", "browInnerUp_L", "eyeBlink_R"}) {
     const double error = disagreement(derivatives, layout_.weights_offset() + frame_.rig->expression_index(name), 2e-2);
@@ -107,9 +109,8 @@ TEST_F(NormalDerivativesIct, TwinAgreesWithFiniteDifferencesOfTheNormals) {
 }
 
 TEST_F(NormalDerivativesIct, NormalsHeldFixedAreFlagged) {
-  const std::vector<float> derivatives = twin();
-  for (int v = 0; v < frame_.rig->vertex_count; ++v) vertices_.push_back(v);
-  const std::vector<float> held(derivatives.size(), 0.0f);
+  vertices_ = samples_.vertices(frame_.rig->triangles, frame_.rig->vertex_count);
+  const std::vector<float> held(twin().size(), 0.0f);
   const int jaw = layout_.weights_offset() + frame_.rig->expression_index("jawOpen");
   EXPECT_GT(disagreement(held, jaw, 1e-3), 0.5);
 }

@@ -2,6 +2,7 @@
 // programs built from the embedded kernel sources and cached per device, driver, options and source.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <map>
 #include <memory>
@@ -91,6 +92,21 @@ cl::Buffer upload(Context& context, const std::vector<T>& values, const std::str
     check(context.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, values.size() * sizeof(T), values.data()),
           "writing " + what);
   return buffer;
+}
+
+// A read-write buffer reused across calls: reallocated only when `bytes` exceed `capacity` (its size so far,
+// updated here); its contents are undefined after a reallocation. Errors name `what` and `kernel`.
+void reserve(Context& context, cl::Buffer& buffer, std::size_t& capacity, std::size_t bytes, const std::string& what,
+             const std::string& kernel = "");
+
+// `values` written into such a buffer (grown as reserve() grows it), waiting for the write.
+template <typename T>
+void write(Context& context, cl::Buffer& buffer, std::size_t& capacity, const std::vector<T>& values,
+           const std::string& what, const std::string& kernel = "") {
+  reserve(context, buffer, capacity, std::max<std::size_t>(1, values.size()) * sizeof(T), what, kernel);
+  if (!values.empty())
+    check(context.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, values.size() * sizeof(T), values.data()),
+          "writing " + what, kernel);
 }
 
 // Milliseconds between an event's CL_PROFILING_COMMAND_START and _END.

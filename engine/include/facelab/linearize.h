@@ -52,6 +52,8 @@ struct SurfaceSamples {
   std::vector<std::int32_t> triangles;
   std::vector<float> barycentrics;
   int count() const { return static_cast<int>(triangles.size()); }
+  // The vertices of the samples' triangles (of `triangles`, the rig's), in increasing id.
+  std::vector<int> vertices(const std::vector<std::int32_t>& triangles, int vertex_count) const;
 };
 
 // The plate's pixels that samples may read: a window of the (pyramid level's) plate, held as the coefficients of
@@ -144,8 +146,6 @@ class DeviceTermKernel {
 
  private:
   cl::Kernel& linearize_kernel(int columns);
-  template <typename T>
-  void upload(cl::Buffer& buffer, std::size_t& capacity, const std::vector<T>& values, const char* what);
 
   compute::Context& context_;
   const LossTerm& term_;

@@ -24,19 +24,20 @@ class NormalDerivativesKernel {
   void set_vertices(const std::vector<int>& vertices);
   const std::vector<int>& vertices() const { return vertices_list_; }
 
-  // At the camera-space `positions` of the evaluation with rotation `pose`, along `table`'s columns through
-  // `deltas` (RigEvaluator::deltas(), `shape_stride` floats per shape). Runs the kernel and waits for it.
-  void compute(const cl::Buffer& positions, const cl::Buffer& deltas, int shape_stride, const ColumnTable& table,
-               const Pose& pose);
-  // table.count() × vertex_count × 3 floats, column-major (shared/linearize.h's fl_normal_direction).
+  // At the camera-space `positions` of the evaluation with rotation `pose` and its `normals` (computed from
+  // them, with the same adjacency), along `table`'s columns through `deltas` (RigEvaluator::deltas(),
+  // `shape_stride` floats per shape). Runs the kernels and waits for them.
+  void compute(const cl::Buffer& positions, const NormalsKernel& normals, const cl::Buffer& deltas, int shape_stride,
+               const ColumnTable& table, const Pose& pose);
+  // table.count() × vertex_count × 3 floats, column-major (shared/linearize.h's fl_normal_direction); defined
+  // for the listed vertices of the geometric columns only, the rows the samples read.
   const cl::Buffer& derivatives() const { return derivatives_; }
-  std::vector<float> read() const;
   double last_kernel_ms() const { return last_kernel_ms_; }
 
  private:
   compute::Context& context_;
   const VertexTriangles& adjacency_;
-  int vertex_count_ = 0, columns_ = 0, triangle_total_ = 0;
+  int vertex_count_ = 0, triangle_total_ = 0;
   std::vector<int> vertices_list_, triangle_list_;
   cl::Buffer triangles_, offsets_, incident_, vertices_, triangle_list_buffer_, slot_, column_table_,
       column_coefficients_, frame_, triangle_derivatives_, derivatives_;
@@ -46,7 +47,7 @@ class NormalDerivativesKernel {
   double last_kernel_ms_ = 0;
 };
 
-// The twin, in the same order and layout (0 for the vertices not listed and the columns that are not geometric).
+// The twin, in the same order and layout (0 where the kernel's rows are undefined).
 std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
                                            const std::vector<std::int32_t>& triangles,
                                            const VertexTriangles& adjacency, const std::vector<int>& vertices,

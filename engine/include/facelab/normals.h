@@ -31,13 +31,14 @@ class NormalsKernel {
   // Runs the kernel and waits for it.
   void compute(const cl::Buffer& positions);
   const cl::Buffer& normals() const { return normals_; }  // vertex_count × 3, unit length (0 if empty)
+  const cl::Buffer& lengths() const { return lengths_; }  // vertex_count: |Σ cross products| before normalising
   std::vector<float> read() const;
   double last_kernel_ms() const { return last_kernel_ms_; }
 
  private:
   compute::Context& context_;
   int vertex_count_;
-  cl::Buffer triangles_, offsets_, incident_, normals_;
+  cl::Buffer triangles_, offsets_, incident_, normals_, lengths_;
   cl::Kernel kernel_;
   double last_kernel_ms_ = 0;
 };

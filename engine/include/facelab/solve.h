@@ -137,7 +137,8 @@ class ActorSolver {
   // equations mapped into the problem's, the albedo gather and the host terms; step — the damped solves; cost —
   // the cost evaluations, their rig evaluations included.
   struct Timings {
-    double render_ms = 0, linearize_ms = 0, reduction_ms = 0, combine_ms = 0, step_ms = 0, cost_ms = 0;
+    double render_ms = 0, normal_derivatives_ms = 0, linearize_ms = 0, reduction_ms = 0, combine_ms = 0, step_ms = 0,
+           cost_ms = 0;
     int linearizations = 0, cost_evaluations = 0;
   };
   const Timings& timings() const;

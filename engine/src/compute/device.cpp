@@ -232,6 +232,15 @@ const char* error_name(cl_int status) {
   }
 }
 
+void reserve(Context& context, cl::Buffer& buffer, std::size_t& capacity, std::size_t bytes, const std::string& what,
+             const std::string& kernel) {
+  if (bytes <= capacity) return;
+  cl_int status = CL_SUCCESS;
+  buffer = cl::Buffer(context.context(), CL_MEM_READ_WRITE, bytes, nullptr, &status);
+  check(status, "allocating " + what, kernel);
+  capacity = bytes;
+}
+
 double elapsed_ms(const cl::Event& event) {
   cl_ulong start = 0, end = 0;
   check(event.getProfilingInfo(CL_PROFILING_COMMAND_START, &start), "reading an event's start time");

@@ -85,6 +85,9 @@ NormalsKernel::NormalsKernel(compute::Context& context, const std::vector<std::i
   normals_ = cl::Buffer(context.context(), CL_MEM_READ_WRITE, 3 * sizeof(float) * std::max(vertex_count, 1),
                         nullptr, &status);
   compute::check(status, "allocating the normals", "vertex_normals");
+  lengths_ = cl::Buffer(context.context(), CL_MEM_READ_WRITE, sizeof(float) * std::max(vertex_count, 1), nullptr,
+                        &status);
+  compute::check(status, "allocating the normal lengths", "vertex_normals");
   kernel_ = context_.kernel("normals.cl", "vertex_normals");
 }
 
@@ -97,6 +100,7 @@ void NormalsKernel::compute(const cl::Buffer& positions) {
   kernel_.setArg(arg++, incident_);
   kernel_.setArg(arg++, vertex_count_);
   kernel_.setArg(arg++, normals_);
+  kernel_.setArg(arg++, lengths_);
   cl::Event event;
   compute::check(context_.queue().enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(vertex_count_),
                                                        cl::NullRange, nullptr, &event),

@@ -95,13 +95,7 @@ SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples
     }
   }
   // The linearisation differentiates the normals of these samples' vertices only.
-  std::vector<std::uint8_t> read(rig_.vertex_count, 0);
-  for (std::int32_t t : samples.triangles)
-    for (int k = 0; k < 3; ++k) read[rig_.triangles[3 * t + k]] = 1;
-  std::vector<int> vertices;
-  for (int v = 0; v < rig_.vertex_count; ++v)
-    if (read[v]) vertices.push_back(v);
-  normal_derivatives_->set_vertices(vertices);
+  normal_derivatives_->set_vertices(samples.vertices(rig_.triangles, rig_.vertex_count));
   return samples;
 }
 
@@ -121,8 +115,8 @@ DeviceFrameInputs DeviceRig::inputs(const Pose& pose, const Intrinsics& camera, 
 
 DeviceFrameInputs DeviceRig::linearization_inputs(const Pose& pose, const Intrinsics& camera, const ShLight& light,
                                                   const ColumnTable& table) {
-  normal_derivatives_->compute(evaluator_.camera_positions(), evaluator_.deltas(), evaluator_.shape_stride(), table,
-                               pose);
+  normal_derivatives_->compute(evaluator_.camera_positions(), normals_, evaluator_.deltas(), evaluator_.shape_stride(),
+                               table, pose);
   DeviceFrameInputs in = inputs(pose, camera, light);
   in.normal_derivatives = &normal_derivatives_->derivatives();
   in.vertex_count = rig_.vertex_count;
@@ -131,8 +125,8 @@ DeviceFrameInputs DeviceRig::linearization_inputs(const Pose& pose, const Intrin
 
 std::vector<float> DeviceRig::host_normal_derivatives(const HostCopies& host, const ColumnTable& table,
                                                       const Pose& pose) const {
-  return normal_derivatives_twin(host.camera_positions, rig_.triangles, adjacency_, normal_derivatives_->vertices(), host_deltas(),
-                                 evaluator_.shape_stride(), table, pose);
+  return normal_derivatives_twin(host.camera_positions, rig_.triangles, adjacency_, normal_derivatives_->vertices(),
+                                 host_deltas(), evaluator_.shape_stride(), table, pose);
 }
 
 DeviceRig::HostCopies DeviceRig::read() const {

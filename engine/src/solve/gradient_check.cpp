@@ -37,11 +37,7 @@ class TwinCost {
         camera_(camera), coupling_(WeightCoupling::of(rig.expression_names)) {
     deltas_ = stacked_deltas(rig, identity_modes, stride_);
     adjacency_ = build_vertex_triangles(rig.triangles, rig.vertex_count, opaque_triangles(rig));
-    std::vector<std::uint8_t> read(rig.vertex_count, 0);
-    for (std::int32_t t : samples.triangles)
-      for (int k = 0; k < 3; ++k) read[rig.triangles[3 * t + k]] = 1;
-    for (int v = 0; v < rig.vertex_count; ++v)
-      if (read[v]) sample_vertices_.push_back(v);
+    sample_vertices_ = samples.vertices(rig.triangles, rig.vertex_count);
   }
 
   RigCoefficients coefficients(const FrameParameters& p) const {

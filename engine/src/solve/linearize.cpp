@@ -88,6 +88,16 @@ PlateWindow make_plate_window(const Image& plate, const PixelRegion& region) {
   return w;
 }
 
+std::vector<int> SurfaceSamples::vertices(const std::vector<std::int32_t>& rig_triangles, int vertex_count) const {
+  std::vector<std::uint8_t> read(vertex_count, 0);
+  for (std::int32_t t : triangles)
+    for (int k = 0; k < 3; ++k) read[rig_triangles[3 * t + k]] = 1;
+  std::vector<int> out;
+  for (int v = 0; v < vertex_count; ++v)
+    if (read[v]) out.push_back(v);
+  return out;
+}
+
 int FrameColumns::count() const {
   return (pose ? 6 : 0) + (weights ? expression_count : 0) + (light ? 27 : 0) + (identity ? identity_modes : 0);
 }
@@ -243,21 +253,6 @@ cl::Kernel& DeviceTermKernel::linearize_kernel(int columns) {
   return linearize_kernels_.emplace(columns, std::move(kernel)).first->second;
 }
 
-template <typename T>
-void DeviceTermKernel::upload(cl::Buffer& buffer, std::size_t& capacity, const std::vector<T>& values,
-                              const char* what) {
-  const std::size_t bytes = std::max<std::size_t>(1, values.size()) * sizeof(T);
-  if (bytes > capacity) {
-    cl_int status = CL_SUCCESS;
-    buffer = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &status);
-    compute::check(status, std::string("allocating ") + what, kProgram);
-    capacity = bytes;
-  }
-  if (!values.empty())
-    compute::check(context_.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, values.size() * sizeof(T), values.data()),
-                   std::string("writing ") + what, kProgram);
-}
-
 void DeviceTermKernel::set_samples(const SurfaceSamples& samples, const std::vector<std::int32_t>& triangles,
                                    int vertex_count) {
   if (samples.barycentrics.size() != 2 * samples.triangles.size())
@@ -270,10 +265,12 @@ void DeviceTermKernel::set_samples(const SurfaceSamples& samples, const std::vec
           .kernel("linearize");
   samples_ = samples;
   vertex_count_ = vertex_count;
-  upload(sample_triangles_, sample_triangles_bytes_, samples.triangles, "the sample triangles");
-  upload(sample_barycentrics_, sample_barycentrics_bytes_, samples.barycentrics, "the sample barycentrics");
-  upload(sample_albedo_, sample_albedo_bytes_, std::vector<float>(6 * std::max(1, samples.count()), 0.0f),
-         "the sample albedo gradients");
+  compute::write(context_, sample_triangles_, sample_triangles_bytes_, samples.triangles, "the sample triangles",
+                 kProgram);
+  compute::write(context_, sample_barycentrics_, sample_barycentrics_bytes_, samples.barycentrics,
+                 "the sample barycentrics", kProgram);
+  compute::write(context_, sample_albedo_, sample_albedo_bytes_,
+                 std::vector<float>(6 * std::max(1, samples.count()), 0.0f), "the sample albedo gradients", kProgram);
   // Vertex → (sample, corner) lists in increasing order, for the albedo gather.
   std::vector<std::int32_t> offsets(vertex_count + 1, 0), entries(3 * samples.triangles.size());
   for (std::int32_t t : samples.triangles)
@@ -282,13 +279,14 @@ void DeviceTermKernel::set_samples(const SurfaceSamples& samples, const std::vec
   std::vector<std::int32_t> cursor(offsets.begin(), offsets.end() - 1);
   for (int s = 0; s < samples.count(); ++s)
     for (int k = 0; k < 3; ++k) entries[cursor[triangles[3 * samples.triangles[s] + k]]++] = (s << 2) | k;
-  upload(gather_offsets_, gather_offsets_bytes_, offsets, "the albedo gather offsets");
-  upload(gather_entries_, gather_entries_bytes_, entries, "the albedo gather lists");
+  compute::write(context_, gather_offsets_, gather_offsets_bytes_, offsets, "the albedo gather offsets",
+                 kProgram);
+  compute::write(context_, gather_entries_, gather_entries_bytes_, entries, "the albedo gather lists", kProgram);
 }
 
 void DeviceTermKernel::set_plate(const PlateWindow& plate) {
   window_ = {plate.x0, plate.y0, plate.pixels.width, plate.pixels.height};
-  upload(plate_, plate_bytes_, plate.pixels.rgb, "the plate window");
+  compute::write(context_, plate_, plate_bytes_, plate.pixels.rgb, "the plate window", kProgram);
 }
 
 NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, const ColumnTable& table) {
@@ -296,7 +294,8 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   NormalEquations out(columns);
   if (samples_.count() == 0 || columns == 0) return out;
   if (!frame.normal_derivatives || frame.vertex_count <= 0)
-    throw Error(ErrorKind::kUsage, "the linearisation needs the normal derivatives of its column table").kernel("linearize");
+    throw Error(ErrorKind::kUsage, "the linearisation needs the normal derivatives of its column table")
+        .kernel("linearize");
   cl::Kernel& kernel = linearize_kernel(columns);
   const int entries = upper_entries(columns);
   const int groups = (samples_.count() + samples_per_group_ - 1) / samples_per_group_;
@@ -306,19 +305,17 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
                  "writing the frame constants", "linearize");
   compute::check(queue.enqueueWriteBuffer(light_buffer_, CL_TRUE, 0, sizeof(ShLight), frame.light.data()),
                  "writing the light", "linearize");
-  upload(column_table_, column_table_bytes_, table.columns, "the column table");
-  upload(column_coefficients_, column_coefficients_bytes_, table.coefficients, "the column coefficients");
-  upload(entry_table_, entry_table_bytes_, segment_tables_.at(columns), "the segment table");
-  const auto reserve = [&](cl::Buffer& buffer, std::size_t& capacity, std::size_t bytes, const char* what) {
-    if (bytes <= capacity) return;
-    cl_int status = CL_SUCCESS;
-    buffer = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &status);
-    compute::check(status, std::string("allocating ") + what, "linearize");
-    capacity = bytes;
-  };
-  reserve(partial_hessian_, partial_hessian_bytes_, sizeof(float) * entries * groups, "the JᵀWJ partials");
-  reserve(partial_gradient_, partial_gradient_bytes_, sizeof(float) * columns * groups, "the JᵀWr partials");
-  reserve(partial_cost_, partial_cost_bytes_, sizeof(float) * 2 * groups, "the cost partials");
+  compute::write(context_, column_table_, column_table_bytes_, table.columns, "the column table", kProgram);
+  compute::write(context_, column_coefficients_, column_coefficients_bytes_, table.coefficients,
+                 "the column coefficients", kProgram);
+  compute::write(context_, entry_table_, entry_table_bytes_, segment_tables_.at(columns), "the segment table",
+                 kProgram);
+  compute::reserve(context_, partial_hessian_, partial_hessian_bytes_, sizeof(float) * entries * groups,
+                   "the JᵀWJ partials", "linearize");
+  compute::reserve(context_, partial_gradient_, partial_gradient_bytes_, sizeof(float) * columns * groups,
+                   "the JᵀWr partials", "linearize");
+  compute::reserve(context_, partial_cost_, partial_cost_bytes_, sizeof(float) * 2 * groups, "the cost partials",
+                   "linearize");
 
   const RobustLoss& robust = term_.robust();
   int arg = 0;
@@ -391,12 +388,8 @@ NormalEquations DeviceTermKernel::cost(const DeviceFrameInputs& frame) {
                  "writing the frame constants", "evaluate_cost");
   compute::check(queue.enqueueWriteBuffer(light_buffer_, CL_TRUE, 0, sizeof(ShLight), frame.light.data()),
                  "writing the light", "evaluate_cost");
-  if (sizeof(float) * 2 * groups > partial_cost_bytes_) {
-    cl_int status = CL_SUCCESS;
-    partial_cost_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, sizeof(float) * 2 * groups, nullptr, &status);
-    compute::check(status, "allocating the cost partials", "evaluate_cost");
-    partial_cost_bytes_ = sizeof(float) * 2 * groups;
-  }
+  compute::reserve(context_, partial_cost_, partial_cost_bytes_, sizeof(float) * 2 * groups, "the cost partials",
+                   "evaluate_cost");
   const RobustLoss& robust = term_.robust();
   int arg = 0;
   cost_kernel_.setArg(arg++, sample_triangles_);
@@ -436,13 +429,8 @@ AlbedoGradient DeviceTermKernel::albedo_gradient(int vertex_count) {
     throw Error(ErrorKind::kUsage, "albedo gradient for " + std::to_string(vertex_count) +
                                        " vertices; the samples were set for " + std::to_string(vertex_count_))
         .kernel("albedo_gather");
-  const std::size_t bytes = sizeof(float) * 6 * std::max(1, vertex_count);
-  if (bytes > vertex_albedo_bytes_) {
-    cl_int status = CL_SUCCESS;
-    vertex_albedo_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &status);
-    compute::check(status, "allocating the vertex albedo gradient", "albedo_gather");
-    vertex_albedo_bytes_ = bytes;
-  }
+  compute::reserve(context_, vertex_albedo_, vertex_albedo_bytes_, sizeof(float) * 6 * std::max(1, vertex_count),
+                   "the vertex albedo gradient", "albedo_gather");
   int arg = 0;
   gather_kernel_.setArg(arg++, gather_offsets_);
   gather_kernel_.setArg(arg++, gather_entries_);

@@ -1,7 +1,6 @@
 #include "facelab/normal_derivatives.h"
 
 #include <algorithm>
-#include <type_traits>
 
 #include "facelab/error.h"
 #include "shared/linearize.h"
@@ -54,47 +53,28 @@ void NormalDerivativesKernel::set_vertices(const std::vector<int>& vertices) {
   slot_ = compute::upload(context_, slot, "the triangle slots");
 }
 
-void NormalDerivativesKernel::compute(const cl::Buffer& positions, const cl::Buffer& deltas, int shape_stride,
-                                      const ColumnTable& table, const Pose& pose) {
+void NormalDerivativesKernel::compute(const cl::Buffer& positions, const NormalsKernel& normals,
+                                      const cl::Buffer& deltas, int shape_stride, const ColumnTable& table,
+                                      const Pose& pose) {
   const cl::CommandQueue& queue = context_.queue();
-  const int columns = std::max(table.count(), 1);
-  const std::size_t bytes = sizeof(float) * 3 * std::size_t(std::max(vertex_count_, 1)) * columns;
-  cl_int status = CL_SUCCESS;
-  if (bytes > derivatives_bytes_) {
-    derivatives_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &status);
-    compute::check(status, "allocating the normal derivatives", kKernel);
-    derivatives_bytes_ = bytes;
-  }
-  // Entries the kernel does not write (vertices not listed, columns that are not geometric) read as 0.
-  compute::check(queue.enqueueFillBuffer(derivatives_, 0.0f, 0, bytes), "clearing the normal derivatives", kKernel);
-  columns_ = table.count();
-  const auto put = [&](cl::Buffer& buffer, std::size_t& capacity, const auto& values, const char* what) {
-    using T = typename std::decay_t<decltype(values)>::value_type;
-    const std::size_t size = std::max<std::size_t>(values.size(), 1) * sizeof(T);
-    if (size > capacity) {
-      buffer = cl::Buffer(context_.context(), CL_MEM_READ_ONLY, size, nullptr, &status);
-      compute::check(status, std::string("allocating ") + what, kKernel);
-      capacity = size;
-    }
-    if (!values.empty())
-      compute::check(queue.enqueueWriteBuffer(buffer, CL_TRUE, 0, values.size() * sizeof(T), values.data()),
-                     std::string("writing ") + what, kKernel);
-  };
-  put(column_table_, column_table_bytes_, table.columns, "the column table");
-  put(column_coefficients_, column_coefficients_bytes_, table.coefficients, "the column coefficients");
+  const int columns = table.count();
+  // Only the listed vertices' rows of the geometric columns are written: the rows the samples read.
+  compute::reserve(context_, derivatives_, derivatives_bytes_,
+                   sizeof(float) * 3 * std::size_t(std::max(vertex_count_, 1)) * std::max(columns, 1),
+                   "the normal derivatives", kKernel);
+  compute::write(context_, column_table_, column_table_bytes_, table.columns, "the column table", kKernel);
+  compute::write(context_, column_coefficients_, column_coefficients_bytes_, table.coefficients,
+                 "the column coefficients", kKernel);
   const auto constants = frame_constants(pose, Intrinsics{});
   compute::check(queue.enqueueWriteBuffer(frame_, CL_TRUE, 0, sizeof(float) * constants.size(), constants.data()),
                  "writing the frame constants", kKernel);
   const int list_count = static_cast<int>(vertices_list_.size());
   const int triangle_count = static_cast<int>(triangle_list_.size());
   last_kernel_ms_ = 0;
-  if (list_count == 0 || table.count() == 0) return;
-  const std::size_t triangle_bytes = sizeof(float) * 3 * std::size_t(triangle_count) * table.count();
-  if (triangle_bytes > triangle_derivatives_bytes_) {
-    triangle_derivatives_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, triangle_bytes, nullptr, &status);
-    compute::check(status, "allocating the triangle normal derivatives", "triangle_normal_derivatives");
-    triangle_derivatives_bytes_ = triangle_bytes;
-  }
+  if (list_count == 0 || columns == 0) return;
+  compute::reserve(context_, triangle_derivatives_, triangle_derivatives_bytes_,
+                   sizeof(float) * 3 * std::size_t(triangle_count) * columns, "the triangle normal derivatives",
+                   "triangle_normal_derivatives");
   int arg = 0;
   triangle_kernel_.setArg(arg++, positions);
   triangle_kernel_.setArg(arg++, triangles_);
@@ -117,8 +97,8 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const cl::Buf
   };
   run(triangle_kernel_, triangle_count, "triangle_normal_derivatives");
   arg = 0;
-  kernel_.setArg(arg++, positions);
-  kernel_.setArg(arg++, triangles_);
+  kernel_.setArg(arg++, normals.normals());
+  kernel_.setArg(arg++, normals.lengths());
   kernel_.setArg(arg++, offsets_);
   kernel_.setArg(arg++, incident_);
   kernel_.setArg(arg++, slot_);
@@ -130,14 +110,6 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const cl::Buf
   kernel_.setArg(arg++, triangle_derivatives_);
   kernel_.setArg(arg++, derivatives_);
   run(kernel_, list_count, kKernel);
-}
-
-std::vector<float> NormalDerivativesKernel::read() const {
-  std::vector<float> out(3 * std::size_t(vertex_count_) * columns_);
-  if (out.empty()) return out;
-  compute::check(context_.queue().enqueueReadBuffer(derivatives_, CL_TRUE, 0, sizeof(float) * out.size(), out.data()),
-                 "reading the normal derivatives", kKernel);
-  return out;
 }
 
 std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
@@ -153,7 +125,7 @@ std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
     const int shape_a = table.columns[4 * column + 2], shape_b = table.columns[4 * column + 3];
     const float coef_a = table.coefficients[2 * column], coef_b = table.coefficients[2 * column + 1];
     for (int v : vertices) {
-      float sum[3] = {0.0f, 0.0f, 0.0f}, dsum[3] = {0.0f, 0.0f, 0.0f};
+      float sum[3] = {0.0f, 0.0f, 0.0f}, dsum[3] = {0.0f, 0.0f, 0.0f}, normal[3];
       for (int r = adjacency.offsets[v]; r < adjacency.offsets[v + 1]; ++r) {
         const std::int32_t* corner = &triangles[3 * std::size_t(adjacency.triangles[r])];
         float d[3][3];
@@ -170,7 +142,8 @@ std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
         normals_add_triangle_derivative(p0, p1, p2, d[0], d[1], d[2], dface);
         for (int c = 0; c < 3; ++c) dsum[c] = dsum[c] + dface[c];
       }
-      normals_normalise_derivative(sum, dsum, &out[(std::size_t(column) * vertex_count + v) * 3]);
+      const float length = normals_normalise(sum, normal);
+      normals_normalise_derivative(normal, length, dsum, &out[(std::size_t(column) * vertex_count + v) * 3]);
     }
   }
   return out;

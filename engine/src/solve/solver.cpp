@@ -650,12 +650,15 @@ struct ActorSolver::Impl {
       const std::vector<int> map = local_to_global(p, s);
       const ColumnTable table =
           ColumnTable::build(layout, coupling, coupling.parameters(state.frames[s.index].weights));
+      const auto derivatives_start = Clock::now();
+      const DeviceFrameInputs inputs =
+          device.linearization_inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index), table);
+      timings.normal_derivatives_ms += ms_since(derivatives_start);
       for (std::size_t t = 0; t < kernels.size(); ++t) {
         DeviceTermKernel& kernel = *kernels[t];
         const auto start = Clock::now();
         load_samples(kernel, s);
-        const NormalEquations eq = kernel.linearize(
-            device.linearization_inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index), table), table);
+        const NormalEquations eq = kernel.linearize(inputs, table);
         timings.linearize_ms += kernel.last_kernel_ms();
         timings.reduction_ms += ms_since(start) - kernel.last_kernel_ms();
         ++timings.linearizations;

@@ -84,13 +84,14 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
   triangle_kernel_.setArg(arg++, shape_stride);
   triangle_kernel_.setArg(arg++, column_table_);
   triangle_kernel_.setArg(arg++, column_coefficients_);
+  triangle_kernel_.setArg(arg++, columns);
   triangle_kernel_.setArg(arg++, frame_);
   triangle_kernel_.setArg(arg++, triangle_derivatives_);
   const auto run = [&](cl::Kernel& kernel, int count, const char* name) {
     const std::size_t items = (std::size_t(count) + 63) / 64 * 64;
     cl::Event event;
-    compute::check(queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(items, std::size_t(table.count())),
-                                              cl::NDRange(64, 1), nullptr, &event),
+    compute::check(queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(items), cl::NDRange(64), nullptr,
+                                              &event),
                    std::string("enqueueing ") + name, name);
     compute::check(event.wait(), std::string("running ") + name, name);
     last_kernel_ms_ += compute::elapsed_ms(event);
@@ -107,6 +108,7 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
   kernel_.setArg(arg++, list_count);
   kernel_.setArg(arg++, vertex_count_);
   kernel_.setArg(arg++, column_table_);
+  kernel_.setArg(arg++, columns);
   kernel_.setArg(arg++, triangle_derivatives_);
   kernel_.setArg(arg++, derivatives_);
   run(kernel_, list_count, kKernel);

@@ -809,19 +809,18 @@ struct ActorSolver::Impl {
   // pyramid level with its own samples (per 1000 residuals, so the two are comparable).
   void choose_start(ActorState& state, int index, const std::vector<double>& neighbour) {
     const int level = policy.tracking.levels.empty() ? 0 : policy.tracking.levels.front();
-    auto cost_with = [&](const std::vector<double>& weights) {
-      ActorState trial = state;
-      trial.frames[index].weights = weights;
-      Problem p = make_problem({index}, policy.tracking.blocks, !policy.per_frame_light, level, false);
-      prepare_frame(p, p.frames.front(), trial, true);
-      return cost(p, trial);
-    };
     ActorFrame& f = state.frames[index];
-    if (f.weights.size() == neighbour.size() && cost_with(f.weights) < cost_with(neighbour)) {
-      log::debug("solve: frame ", f.frame, " starts from its own init's weights");
-      return;
-    }
-    f.weights = neighbour;
+    auto cost_with = [&](const std::vector<double>& weights) {
+      f.weights = weights;
+      Problem p = make_problem({index}, policy.tracking.blocks, !policy.per_frame_light, level, false);
+      prepare_frame(p, p.frames.front(), state, true);
+      return cost(p, state);
+    };
+    const std::vector<double> own = f.weights;
+    const double own_cost = own.size() == neighbour.size() ? cost_with(own) : kInf;
+    if (cost_with(neighbour) <= own_cost) return;
+    f.weights = own;
+    log::debug("solve: frame ", f.frame, " starts from its own init's weights");
   }
 
   void gradient_checks(Problem& p, const ActorState& state, StageReport& report) {

@@ -1,6 +1,7 @@
 // The optimiser on one ICT frame rendered by FaceLab's own image model (320×240, the model exact): from a state
 // perturbed by about 1.4°, 6 mm and 0.05 in every weight, the photometric term with sparsity lowers the cost and
-// brings the pose toward the truth, and the weights stay in their box with mouthClose ≤ jawOpen.
+// brings the pose toward the truth, and the weights stay in their box with mouthClose ≤ jawOpen; tracking starts a
+// frame from whichever of its neighbour's weights and its own init's fits the plate better.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -54,6 +55,31 @@ class SolveFrameIct : public ::testing::Test {
     double sum = 0;
     for (std::size_t j = 0; j < truth.size(); ++j) sum += std::fabs(s.frames[0].weights[j] - truth[j]);
     return sum / truth.size();
+  }
+
+  // Two frames of the same plate, with no iterations anywhere: what tracking leaves in the second frame is the
+  // start it chose, from the first frame's weights (`neighbour`) or its own init's (`own`).
+  std::vector<double> tracked_start(const std::vector<double>& neighbour, const std::vector<double>& own) {
+    SolvePolicy policy = photometric_only();
+    policy.stages.resize(1);
+    policy.stages[0].iterations = 0;
+    policy.tracking.iterations = 0;
+    policy.window = 0;
+    ActorSolver solver(frame_.context, host_, policy, inputs());
+    ActorState state = start(0.0);
+    state.frames.push_back(state.frames[0]);
+    state.frames[1].frame = 2;
+    state.frames[0].weights = neighbour;
+    state.frames[1].weights = own;
+    solver.run(state);
+    return state.frames[1].weights;
+  }
+
+  // The truth with both eyes shut: a blink the neighbour still holds.
+  std::vector<double> shut() const {
+    std::vector<double> w = frame_.coupling.weights(frame_.truth.weights);
+    w[frame_.rig->expression_index("eyeBlink_L")] = w[frame_.rig->expression_index("eyeBlink_R")] = 1.0;
+    return w;
   }
 
   test::RenderedFrame frame_{320, 240};
@@ -125,6 +151,16 @@ TEST_F(SolveFrameIct, AFrameWithoutAFaceKeepsItsStatusAndTheOthersAreSolved) {
   EXPECT_EQ(state.frames[2].status, FrameStatus::kOk);
   EXPECT_TRUE(state.frames[0].tracked && state.frames[2].tracked);
   EXPECT_GT(state.frames[2].photometric_rms, 0.0);
+}
+
+TEST_F(SolveFrameIct, TrackingStartsFromTheFramesOwnInitWhenItFitsBetterThanTheNeighbours) {
+  const std::vector<double> truth = frame_.coupling.weights(frame_.truth.weights);
+  EXPECT_EQ(tracked_start(shut(), truth), truth);
+}
+
+TEST_F(SolveFrameIct, TrackingStartsFromTheNeighbourWhenItsOwnInitFitsWorse) {
+  const std::vector<double> truth = frame_.coupling.weights(frame_.truth.weights);
+  EXPECT_EQ(tracked_start(truth, shut()), truth);
 }
 
 }  // namespace

@@ -1,0 +1,59 @@
+// The surface samples DeviceRig draws for the solve (DESIGN.md §5 "Samples"): a grid of covered pixels anchored to
+// the plate, so that a face that moves by a pixel between two linearisations keeps sampling the same pixels.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <set>
+#include <utility>
+
+#include "facelab/camera.h"
+#include "frame_fixture.h"
+
+namespace facelab {
+namespace {
+
+// The plate pixels (x, y) the samples sit on: each sample is a covered pixel's centre on the surface, so its
+// camera-space point projects to (x + ½, y + ½).
+std::set<std::pair<int, int>> sample_pixels(test::RenderedFrame& frame, const SurfaceSamples& samples) {
+  const DeviceRig::HostCopies host = frame.device->read();
+  std::set<std::pair<int, int>> pixels;
+  for (int s = 0; s < samples.count(); ++s) {
+    const float b1 = samples.barycentrics[2 * s], b2 = samples.barycentrics[2 * s + 1];
+    const double w[3] = {1.0 - b1 - b2, b1, b2};
+    Vec3 x{0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      const int v = frame.rig->triangles[3 * samples.triangles[s] + k];
+      for (int c = 0; c < 3; ++c) x[c] += w[k] * host.camera_positions[3 * v + c];
+    }
+    const auto uv = project(frame.camera, x);
+    pixels.insert({static_cast<int>(std::floor(uv[0])), static_cast<int>(std::floor(uv[1]))});
+  }
+  return pixels;
+}
+
+int common_stride(const std::set<std::pair<int, int>>& pixels) {
+  int g = 0;
+  for (const auto& [x, y] : pixels) g = std::gcd(g, std::gcd(x, y));
+  return g;
+}
+
+TEST(DeviceRigSamples, GridIsAnchoredToThePlateSoAMovedFaceKeepsItsPixels) {
+  test::RenderedFrame frame;
+  test::FrameState state = frame.truth;
+  frame.evaluate(state);
+  const std::set<std::pair<int, int>> first = sample_pixels(frame, frame.device->draw_samples(frame.camera, 500));
+  const int stride = common_stride(first);
+  ASSERT_GT(first.size(), 300u);
+  EXPECT_GE(stride, 2) << "the samples are not on a grid of the plate's pixels";
+  const int x0 = frame.device->sample_window(frame.camera, 0).x0;
+  state.pose.translation[0] += 0.1;  // the face moves sideways: its region starts at another pixel
+  frame.evaluate(state);
+  ASSERT_NE(frame.device->sample_window(frame.camera, 0).x0 % stride, x0 % stride);
+  const std::set<std::pair<int, int>> moved = sample_pixels(frame, frame.device->draw_samples(frame.camera, 500));
+  ASSERT_GT(moved.size(), 300u);
+  EXPECT_EQ(common_stride(moved) % stride, 0) << "the moved face samples another grid";
+}
+
+}  // namespace
+}  // namespace facelab

@@ -1,12 +1,14 @@
 // The optimiser on one ICT frame rendered by FaceLab's own image model (320×240, the model exact): from a state
 // perturbed by about 1.4°, 6 mm and 0.05 in every weight, the photometric term with sparsity lowers the cost and
 // brings the pose toward the truth, and the weights stay in their box with mouthClose ≤ jawOpen; tracking starts a
-// frame from whichever of its neighbour's weights and its own init's fits the plate better.
+// frame from whichever of its neighbour's weights and its own init's fits the plate better; a light-only stage
+// reaches the truth's light within two iterations.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
+#include "facelab/shading.h"
 #include "facelab/solve.h"
 #include "frame_fixture.h"
 
@@ -59,8 +61,8 @@ class SolveFrameIct : public ::testing::Test {
 
   // Two frames of the same plate, with no iterations anywhere: what tracking leaves in the second frame is the
   // start it chose, from the first frame's weights (`neighbour`) or its own init's (`own`).
-  std::vector<double> tracked_start(const std::vector<double>& neighbour, const std::vector<double>& own) {
-    SolvePolicy policy = photometric_only();
+  std::vector<double> tracked_start(const std::vector<double>& neighbour, const std::vector<double>& own,
+                                    SolvePolicy policy = photometric_only()) {
     policy.stages.resize(1);
     policy.stages[0].iterations = 0;
     policy.tracking.iterations = 0;
@@ -99,9 +101,9 @@ TEST_F(SolveFrameIct, PhotometricAndSparsityBringAPerturbedFrameTowardTheTruth) 
   std::printf("cost %.4g -> %.4g in %d iterations; rotation %.3f -> %.3f deg, translation %.3f cm, weight MAE %.4f -> %.4f\n",
               r.cost_before, r.cost_after, r.iterations, rotation_before, rotation, translation, weights_before,
               weight_error(state));
-  // Measured (PoCL, 2 cores): cost 0.131 -> 0.0039 in 30 iterations, rotation 1.43 -> 0.22 deg, translation
-  // 0.14 cm, weight MAE 0.013 -> 0.018 (the weights that barely change the image drift: ∂n/∂w is not in the
-  // Jacobian). Bounds at 1.5x what the code achieves.
+  // Measured (PoCL, 2 cores): cost 0.131 -> 0.0053 in 30 iterations, rotation 1.43 -> 0.15 deg, translation
+  // 0.05 cm, weight MAE 0.013 -> 0.018 (sparsity 0.002 on a single frame: the weights that barely change the
+  // image drift). Bounds at 1.5x what the code achieved when they were set (0.0039, 0.22 deg, 0.14 cm, 0.018).
   EXPECT_LT(r.cost_after, 0.05 * r.cost_before);
   EXPECT_LT(rotation, 0.33);
   EXPECT_LT(translation, 0.2);
@@ -161,6 +163,37 @@ TEST_F(SolveFrameIct, TrackingStartsFromTheFramesOwnInitWhenItFitsBetterThanTheN
 TEST_F(SolveFrameIct, TrackingStartsFromTheNeighbourWhenItsOwnInitFitsWorse) {
   const std::vector<double> truth = frame_.coupling.weights(frame_.truth.weights);
   EXPECT_EQ(tracked_start(truth, shut()), truth);
+}
+
+TEST_F(SolveFrameIct, TrackingStartIsJudgedByTheImageNotByTheSparsityPrior) {
+  // A prior strong enough that the neighbour's neutral face has the lower total cost: the start is still the
+  // frame's own, true weights, which fit the plate.
+  SolvePolicy policy = photometric_only();
+  policy.terms["sparsity"]["weight"] = 10.0;
+  const std::vector<double> truth = frame_.coupling.weights(frame_.truth.weights);
+  const std::vector<double> neutral(truth.size(), 0.0);
+  EXPECT_EQ(tracked_start(neutral, truth, policy), truth);
+}
+
+TEST_F(SolveFrameIct, ALightOnlyStageReachesTheTruthsLightInTwoIterations) {
+  // The light is linear in the residual: Gauss-Newton solves it in one step, and the damping must not hold it
+  // back (an LM that starts at μ = 1 is still 20% off after two).
+  SolvePolicy policy = photometric_only();
+  policy.stages.resize(1);
+  policy.stages[0].iterations = 2;
+  policy.stages[0].levels = {0};
+  ActorSolver solver(frame_.context, host_, policy, inputs());
+  ActorState state = start(0.0);
+  state.light = constant_light(1.0f, 1.0f, 1.0f);
+  solver.solve_keyframes(state, policy.stages[0]);
+  double error = 0, norm = 0;
+  for (int k = 0; k < 9; ++k)
+    for (int c = 0; c < 3; ++c) {
+      error += std::pow(state.light[k][c] - frame_.truth.light[k][c], 2);
+      norm += std::pow(frame_.truth.light[k][c], 2);
+    }
+  std::printf("light after two iterations: relative error %.3g\n", std::sqrt(error / norm));
+  EXPECT_LT(std::sqrt(error / norm), 0.01);
 }
 
 }  // namespace

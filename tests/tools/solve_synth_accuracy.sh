@@ -24,9 +24,10 @@ def find(node, label):
             return s["actors"][0]
     raise SystemExit("no solution " + label)
 init, solve = find(doc, "init"), find(doc, "solve")
-# Measured (AMD EPYC, 2 cores, PoCL): init 3.22 px, 3.62 deg, MAE 0.116, 1.04 mm aligned; solve 1.16 px, 1.33 deg,
-# MAE 0.022, 0.39 mm aligned (4.3 mm before alignment: the depth is 4.5 mm off).
-bounds = {"reprojection_px": 1.75, "rotation_deg": 2.0, "weight_mae": 0.033, "aligned_mm": 0.59}
+# Measured (AMD EPYC, 2 cores, PoCL): init 3.22 px, 3.62 deg, MAE 0.116, 1.04 mm aligned, 6.84 mm; solve 0.38 px,
+# 0.19 deg, MAE 0.019, 0.36 mm aligned, 1.15 mm in camera space (0.9 mm of it the translation, mostly depth), 2.25
+# active weights against the truth's 3.17 (ratio 1.41).
+bounds = {"reprojection_px": 0.57, "rotation_deg": 0.29, "weight_mae": 0.028, "aligned_mm": 0.54, "vertex_mm": 1.72}
 failed = []
 for key in ("reprojection_px", "rotation_deg", "weight_mae"):
     if not solve[key] < init[key]:
@@ -35,6 +36,10 @@ for key, bound in bounds.items():
     print(f"{key}: init {init[key]:.4g}, solve {solve[key]:.4g} (bound {bound})")
     if not solve[key] <= bound:
         failed.append(f"{key}: {solve[key]:.4g} > {bound}")
+ratio = max(solve["active"], solve["active_truth"]) / max(min(solve["active"], solve["active_truth"]), 1e-9)
+print(f"active weights: solve {solve['active']:.3g}, truth {solve['active_truth']:.3g} (ratio {ratio:.3g}, bound 2.1)")
+if not ratio <= 2.1:
+    failed.append(f"active weights: the solve's {solve['active']:.3g} against the truth's {solve['active_truth']:.3g}")
 if failed:
     print("\n".join(failed))
     sys.exit(1)

@@ -684,7 +684,8 @@ struct ActorSolver::Impl {
     return lin;
   }
 
-  double cost(Problem& p, const ActorState& state) {
+  // The problem's cost at the frozen samples; `host` false: the image terms' alone.
+  double cost(Problem& p, const ActorState& state, bool host = true) {
     const auto start = Clock::now();
     double total = 0;
     for (FrameSlot& s : p.frames) {
@@ -694,7 +695,7 @@ struct ActorSolver::Impl {
         total += kernel->cost(device.inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index))).cost;
       }
     }
-    total += host_cost(p, state, nullptr);
+    if (host) total += host_cost(p, state, nullptr);
     timings.cost_ms += ms_since(start);
     ++timings.cost_evaluations;
     return total;
@@ -744,7 +745,10 @@ struct ActorSolver::Impl {
   StageReport levenberg_marquardt(Problem& p, ActorState& state, int iterations, StageReport report) {
     std::vector<double> lo, hi;
     bounds(p, lo, hi);
-    double mu = 1.0;
+    // Start nearly undamped (the columns are scaled to a unit diagonal, so μ is relative to each column's own
+    // curvature), as Ceres does with its 1e4 trust region: μ = 1 halved every step and left the weakly
+    // determined directions (depth, the light's higher bands) where they started after a stage's few iterations.
+    double mu = 1e-4;
     for (int it = 0; it < iterations; ++it) {
       Linearization lin = linearize(p, state, p.blocks.albedo);
       if (report.iterations == 0 && it == 0) report.cost_before = lin.cost;
@@ -805,16 +809,20 @@ struct ActorSolver::Impl {
     return report;
   }
 
-  // Sets frame `index`'s weights to `neighbour` unless its own weights cost less, each at the tracking's first
-  // pyramid level with its own samples (per 1000 residuals, so the two are comparable).
+  // Sets frame `index`'s weights to `neighbour` unless its own weights cost less, each at the tracking's finest
+  // pyramid level with its own samples (per 1000 residuals, so the two are comparable). Only the image terms
+  // judge: the sparsity prior and the detector's bias would otherwise prefer whichever start has the smaller
+  // weights or sits nearer the landmarks, not the one nearer the plate. The finest level, because a coarser
+  // one compares the model's point samples with a box-filtered plate: on the synthetic shot that mismatch is
+  // larger than the noise and picked a neighbour's pursed lips over the frame's own, true ones.
   void choose_start(ActorState& state, int index, const std::vector<double>& neighbour) {
-    const int level = policy.tracking.levels.empty() ? 0 : policy.tracking.levels.front();
+    const int level = policy.tracking.levels.empty() ? 0 : policy.tracking.levels.back();
     ActorFrame& f = state.frames[index];
     auto cost_with = [&](const std::vector<double>& weights) {
       f.weights = weights;
       Problem p = make_problem({index}, policy.tracking.blocks, !policy.per_frame_light, level, false);
       prepare_frame(p, p.frames.front(), state, true);
-      return cost(p, state);
+      return cost(p, state, false);
     };
     const std::vector<double> own = f.weights;
     const double own_cost = own.size() == neighbour.size() ? cost_with(own) : kInf;

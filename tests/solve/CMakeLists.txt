@@ -45,3 +45,5 @@ facelab_add_test(test_solve_normal_derivatives_ict SOURCES test_normal_derivativ
 
 facelab_add_test(test_solve_device_rig_samples_ict SOURCES test_device_rig_samples_ict.cpp
   LIBS facelab_solve facelab_render LABELS rig)
+
+facelab_add_test(test_solve_policy SOURCES test_policy.cpp LIBS facelab_solve LABELS unit)

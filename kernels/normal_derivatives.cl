@@ -61,6 +61,7 @@ __kernel void vertex_normal_derivatives(__global const float* normals, __global 
   if (item >= list_count) return;
   const int v = vertex_list[item];
   const float length = lengths[v];
+  const float normal[3] = {normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]};
   for (int column = 0; column < columns; ++column) {
     if (column_table[4 * column] != FL_COLUMN_GEOMETRIC) continue;
     float dsum[3] = {0.0f, 0.0f, 0.0f};
@@ -70,7 +71,7 @@ __kernel void vertex_normal_derivatives(__global const float* normals, __global 
       for (int c = 0; c < 3; ++c) dsum[c] = dsum[c] + dface[c];
     }
     float dn[3];
-    normals_normalise_derivative(normals + 3 * v, length, dsum, dn);
+    normals_normalise_derivative(normal, length, dsum, dn);
     __global float* out = derivatives + ((long)column * vertex_count + v) * 3;
     out[0] = dn[0];
     out[1] = dn[1];

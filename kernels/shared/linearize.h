@@ -13,6 +13,7 @@
 #define FACELAB_SHARED_LINEARIZE_H
 
 #include "facelab/plugin/loss_sample.h"
+#include "shared/normals.h"
 #include "shared/portable.h"
 #include "shared/projection.h"
 #include "shared/shading.h"
@@ -216,10 +217,7 @@ FL_FN void fl_normal_chain(FL_GLOBAL const float* normals, const int* vertices, 
                            const float* d_n, float* h) {
   float m[3];
   fl_interpolate3(normals, vertices, w, m);
-  const float length = FL_SQRT((m[0] * m[0] + m[1] * m[1]) + m[2] * m[2]);
-  const float scale = length > 0.0f ? 1.0f / length : 0.0f;
-  const float along = (n[0] * d_n[0] + n[1] * d_n[1]) + n[2] * d_n[2];
-  for (int c = 0; c < 3; ++c) h[c] = (d_n[c] - along * n[c]) * scale;
+  normals_normalise_derivative(n, FL_SQRT((m[0] * m[0] + m[1] * m[1]) + m[2] * m[2]), d_n, h);
 }
 
 /* Σ_i w_i ∂n_i/∂θ of `column`, from kernels/normal_derivatives.cl's table (column-major: vertex_count × 3 floats

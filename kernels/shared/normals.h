@@ -45,8 +45,8 @@ FL_FN void normals_add_triangle_derivative(const float* p0, const float* p1, con
 }
 
 /* normals_normalise differentiated along `dsum`, from its normal n and length |sum|: (I − n nᵀ) dsum / |sum|,
-   or 0 when the sum is. n is read through FL_GLOBAL: the derivative kernel takes it from the normals buffer. */
-FL_FN void normals_normalise_derivative(FL_GLOBAL const float* n, float length, const float* dsum, float* dnormal) {
+   or 0 when the sum is. Also the sample normal's chain in shared/linearize.h (fl_normal_chain). */
+FL_FN void normals_normalise_derivative(const float* n, float length, const float* dsum, float* dnormal) {
   const float scale = length > 0.0f ? 1.0f / length : 0.0f;
   const float along = (n[0] * dsum[0] + n[1] * dsum[1]) + n[2] * dsum[2];
   for (int c = 0; c < 3; ++c) dnormal[c] = (dsum[c] - along * n[c]) * scale;

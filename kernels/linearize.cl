@@ -7,29 +7,36 @@
    1. one work-item per sample evaluates it (shared/linearize.h, then the plugin's per-sample function) and writes
       the parts of its rows that every column shares (position, normal and rotation derivatives, light
       derivatives) to local memory, scaled by √(λ·w) with w the IRLS weight at this linearisation;
-   2. the work-group fills the chunk's rows, one (sample, column) pair per work-item (a weights or identity column
-      reads the three vertices' shape deltas and normal derivatives);
-   3. each work-item adds the chunk's rows into the entries of JᵀWJ it owns and into JᵀWr: segment
-      e = lid + k·FL_GROUP_SIZE of the host's table, FL_SEGMENT consecutive entries (i, j0..j0+FL_SEGMENT−1) of one
-      row of the upper triangle, so that per row of the chunk it reads rows[row][i] once and a contiguous run of
-      rows[row][j] (a CPU's vector loads; FL_SEGMENT 1 is one entry per work-item, for a GPU's local memory
-      banks). Each entry is the same ordered sum either way, so the result does not depend on FL_SEGMENT.
+   2. the work-group fills the chunk's rows: per (sample, run of FL_LANES columns) the geometric part, from the
+      three vertices' motions and normal derivatives in kernels/normal_derivatives.cl's table (0 in the other
+      columns); then per (sample, column) the columns that are not geometric and the residual;
+   3. each work-item adds the chunk's rows into the tiles of JᵀWJ it owns: tile e = lid + k·FL_GROUP_SIZE of the
+      host's table, FL_TILE_ROWS consecutive rows i0.. by FL_LANES consecutive columns j0.. of the matrix
+      [J | r]ᵀ[J | r], whose column FL_COLUMNS is the residual, so that JᵀWr is the tiles' last column. Per row of
+      the chunk a tile reads FL_TILE_ROWS values rows[row][i] and one run of FL_LANES values rows[row][j] and
+      does FL_TILE_ROWS × FL_LANES fused multiply-adds: FL_LANES 8 is one float8, a CPU's vector, for which the
+      values of i are broadcasts; FL_LANES 1 puts consecutive j on consecutive work-items, a GPU's local memory
+      banks, with i the same across them (shared/lanes.h). Each entry is one sum over the group's rows in order,
+      whatever the tile, so the result does not depend on the tile's shape.
    The partials are float sums over at most samples_per_group samples in a fixed order; the host combines them in
    double in group order, so a device and work size give the same result on every run.
 
-   Built per term and column count with -D FL_COLUMNS, FL_GROUP_SIZE, FL_CHUNK, FL_SEGMENT, FL_SEGMENTS,
-   FL_SEGMENTS_PER_ITEM, FL_GRADIENT_PER_ITEM and FACELAB_LOSS_SAMPLE (the plugin's <name>_sample), whose source the host puts at the
-   marker below. */
+   Built per term and column count with -D FL_COLUMNS, FL_GROUP_SIZE, FL_CHUNK, FL_TILE_ROWS, FL_LANES,
+   FL_TILES, FL_TILES_PER_ITEM, FL_ROW_STRIDE and FACELAB_LOSS_SAMPLE (the plugin's <name>_sample), whose source the
+   host puts at the marker below. */
 #pragma OPENCL FP_CONTRACT OFF
 
+#include "shared/lanes.h"
 #include "shared/linearize.h"
 
 /* FACELAB_LOSS_FUNCTION */
 
 #define FL_ROWS (FL_CHUNK * FACELAB_SAMPLE_MAX_RESIDUALS)
+#define FL_COLUMN_STRIDE ((FL_COLUMNS + FL_COLUMN_BLOCK - 1) / FL_COLUMN_BLOCK * FL_COLUMN_BLOCK)
+#define FL_BLOCKS (FL_COLUMN_STRIDE / FL_LANES)
 #define FL_ENTRIES ((FL_COLUMNS * (FL_COLUMNS + 1)) / 2)
-/* A segment may run past the last column into zeros: rows are padded by FL_SEGMENT − 1 columns. */
-#define FL_ROW_STRIDE (FL_COLUMNS + FL_SEGMENT - 1)
+/* The rows hold the columns, then the residual (column FL_COLUMNS), then zeros up to FL_ROW_STRIDE, where the
+   tiles and the fill's runs at the edge reach. */
 
 /* Evaluates sample `s` and writes its residuals (scaled by √(λw)) and row headers for rows row0.. of the chunk;
    rows beyond the term's residual count, and every row of a sample that is not usable (behind the camera, a
@@ -94,12 +101,11 @@ inline void linearize_sample(int s, __global const int* sample_triangles, __glob
 __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void linearize(
     __global const int* sample_triangles, __global const float* sample_barycentrics, int sample_count,
     int samples_per_group, __global const int* triangles, __global const float* camera_positions,
-    __global const float* normals, __global const float* albedo, __global const float* deltas, int shape_stride,
-    __global const float* normal_derivatives, int vertex_count, __global const int* column_table, __global const float* column_coefficients, __global const int* segment_table,
-    __constant float* frame_constants, __constant float* light_coefficients, __constant float* params,
-    __global const float* plate, int4 plate_window, int robust_kind, float robust_scale, float term_weight,
-    __global float* partial_hessian, __global float* partial_gradient, __global float* partial_cost,
-    __global float* sample_albedo) {
+    __global const float* normals, __global const float* albedo, __global const float* column_derivatives,
+    __global const int* column_table, __global const int* tile_table, __constant float* frame_constants,
+    __constant float* light_coefficients, __constant float* params, __global const float* plate, int4 plate_window,
+    int robust_kind, float robust_scale, float term_weight, __global float* partial_hessian,
+    __global float* partial_gradient, __global float* partial_cost, __global float* sample_albedo) {
   __local float rows[FL_ROWS][FL_ROW_STRIDE];
   __local float residual[FL_ROWS];
   __local float g[FL_ROWS][3];
@@ -120,14 +126,14 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
   for (int i = 0; i < FACELAB_SAMPLE_LIGHT; ++i) light[i] = light_coefficients[i];
   const int window[4] = {plate_window.s0, plate_window.s1, plate_window.s2, plate_window.s3};
 
-  float hessian[FL_SEGMENTS_PER_ITEM][FL_SEGMENT], gradient[FL_GRADIENT_PER_ITEM];
-  for (int k = 0; k < FL_SEGMENTS_PER_ITEM; ++k)
-    for (int t = 0; t < FL_SEGMENT; ++t) hessian[k][t] = 0.0f;
-#if FL_SEGMENT > 1
-  for (int item = lid; item < FL_ROWS * (FL_SEGMENT - 1); item += FL_GROUP_SIZE)
-    rows[item / (FL_SEGMENT - 1)][FL_COLUMNS + item % (FL_SEGMENT - 1)] = 0.0f;
+  fl_lanes sums[FL_TILES_PER_ITEM][FL_TILE_ROWS];
+  for (int k = 0; k < FL_TILES_PER_ITEM; ++k)
+    for (int a = 0; a < FL_TILE_ROWS; ++a) sums[k][a] = 0.0f;
+#define FL_PAD (FL_ROW_STRIDE - FL_COLUMNS - 1)
+#if FL_PAD > 0
+  for (int item = lid; item < FL_ROWS * FL_PAD; item += FL_GROUP_SIZE)
+    rows[item / FL_PAD][FL_COLUMNS + 1 + item % FL_PAD] = 0.0f;
 #endif
-  for (int k = 0; k < FL_GRADIENT_PER_ITEM; ++k) gradient[k] = 0.0f;
   float cost = 0.0f, residual_count = 0.0f;
 
   for (int chunk = first; chunk < end; chunk += FL_CHUNK) {
@@ -139,8 +145,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
         linearize_sample(s, sample_triangles, sample_barycentrics, triangles, camera_positions, normals, albedo,
                          frame, light, params, plate, window, robust_kind, robust_scale, term_weight,
                          residual + row0, g + row0, normal_rows + row0, rotation + row0, light_rows + row0,
-                         vertices[lid],
-                         barycentric[lid], sample_albedo, sample_cost);
+                         vertices[lid], barycentric[lid], sample_albedo, sample_cost);
       } else {
         for (int m = 0; m < FACELAB_SAMPLE_MAX_RESIDUALS; ++m) {
           residual[row0 + m] = 0.0f;
@@ -152,7 +157,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
           for (int k = 0; k < FACELAB_SAMPLE_LIGHT; ++k) light_rows[row0 + m][k] = 0.0f;
         }
         for (int i = 0; i < 3; ++i) {
-          vertices[lid][i] = 0;
+          vertices[lid][i] = -1; /* no sample: the fill writes zeros */
           barycentric[lid][i] = 0.0f;
         }
       }
@@ -161,19 +166,39 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 
-    for (int item = lid; item < FL_CHUNK * FL_COLUMNS; item += FL_GROUP_SIZE) {
-      const int sc = item / FL_COLUMNS;
-      const int column = item - sc * FL_COLUMNS;
-      const int kind = column_table[4 * column], index = column_table[4 * column + 1];
-      float direction[3] = {0.0f, 0.0f, 0.0f}, turn[3] = {0.0f, 0.0f, 0.0f};
-      if (kind == FL_COLUMN_GEOMETRIC) {
-        const int v[3] = {vertices[sc][0], vertices[sc][1], vertices[sc][2]};
-        const float w[3] = {barycentric[sc][0], barycentric[sc][1], barycentric[sc][2]};
-        fl_geometric_direction(deltas, shape_stride, v, w, column_table[4 * column + 2],
-                               column_coefficients[2 * column], column_table[4 * column + 3],
-                               column_coefficients[2 * column + 1], frame, direction);
-        fl_normal_direction(normal_derivatives, vertex_count, column, v, w, turn);
+    /* The geometric part of every column, FL_LANES columns at a time: 0 where a column is not geometric. */
+    for (int item = lid; item < FL_CHUNK * FL_BLOCKS; item += FL_GROUP_SIZE) {
+      const int sc = item / FL_BLOCKS;
+      const int column0 = (item - sc * FL_BLOCKS) * FL_LANES;
+      const int v[3] = {vertices[sc][0], vertices[sc][1], vertices[sc][2]};
+      const float w[3] = {barycentric[sc][0], barycentric[sc][1], barycentric[sc][2]};
+      fl_lanes direction[6];
+      for (int c = 0; c < 6; ++c) {
+        direction[c] = 0.0f;
+        if (v[0] >= 0)
+          direction[c] =
+              (w[0] * FL_LANES_LOAD(column_derivatives + fl_column_entry(v[0], c, column0, FL_COLUMN_STRIDE)) +
+               w[1] * FL_LANES_LOAD(column_derivatives + fl_column_entry(v[1], c, column0, FL_COLUMN_STRIDE))) +
+              w[2] * FL_LANES_LOAD(column_derivatives + fl_column_entry(v[2], c, column0, FL_COLUMN_STRIDE));
       }
+      for (int m = 0; m < FACELAB_SAMPLE_MAX_RESIDUALS; ++m) {
+        const int row = FACELAB_SAMPLE_MAX_RESIDUALS * sc + m;
+        const fl_lanes value =
+            ((g[row][0] * direction[0] + g[row][1] * direction[1]) + g[row][2] * direction[2]) +
+            ((normal_rows[row][0] * direction[3] + normal_rows[row][1] * direction[4]) +
+             normal_rows[row][2] * direction[5]);
+        FL_LANES_STORE(value, &rows[row][column0]);
+      }
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+
+    /* The columns that are not geometric, and the residual (column FL_COLUMNS), one at a time. */
+    for (int item = lid; item < FL_CHUNK * (FL_COLUMNS + 1); item += FL_GROUP_SIZE) {
+      const int sc = item / (FL_COLUMNS + 1);
+      const int column = item - sc * (FL_COLUMNS + 1);
+      const int kind = column < FL_COLUMNS ? column_table[4 * column] : -1;
+      if (kind == FL_COLUMN_GEOMETRIC) continue;
+      const int index = column < FL_COLUMNS ? column_table[4 * column + 1] : 0;
       for (int m = 0; m < FACELAB_SAMPLE_MAX_RESIDUALS; ++m) {
         const int row = FACELAB_SAMPLE_MAX_RESIDUALS * sc + m;
         float value;
@@ -184,32 +209,27 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
         else if (kind == FL_COLUMN_LIGHT)
           value = light_rows[row][index];
         else
-          value = ((g[row][0] * direction[0] + g[row][1] * direction[1]) + g[row][2] * direction[2]) +
-                  ((normal_rows[row][0] * turn[0] + normal_rows[row][1] * turn[1]) + normal_rows[row][2] * turn[2]);
+          value = residual[row];
         rows[row][column] = value;
       }
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 
-    for (int k = 0; k < FL_SEGMENTS_PER_ITEM; ++k) {
+    for (int k = 0; k < FL_TILES_PER_ITEM; ++k) {
       const int e = lid + k * FL_GROUP_SIZE;
-      if (e < FL_SEGMENTS) {
-        const int i = segment_table[2 * e], j = segment_table[2 * e + 1];
-        float sum[FL_SEGMENT];
-        for (int t = 0; t < FL_SEGMENT; ++t) sum[t] = 0.0f;
+      if (e < FL_TILES) {
+        const int i0 = tile_table[2 * e], j0 = tile_table[2 * e + 1];
+        /* Unrolled over the tile's rows, so that its sums stay in registers across the chunk's rows. */
+        fl_lanes sum[FL_TILE_ROWS];
+#pragma unroll
+        for (int a = 0; a < FL_TILE_ROWS; ++a) sum[a] = sums[k][a];
         for (int row = 0; row < FL_ROWS; ++row) {
-          const float a = rows[row][i];
-          for (int t = 0; t < FL_SEGMENT; ++t) sum[t] = sum[t] + a * rows[row][j + t];
+          const fl_lanes b = FL_LANES_LOAD(&rows[row][j0]);
+#pragma unroll
+          for (int a = 0; a < FL_TILE_ROWS; ++a) sum[a] = fma((fl_lanes)rows[row][i0 + a], b, sum[a]);
         }
-        for (int t = 0; t < FL_SEGMENT; ++t) hessian[k][t] = hessian[k][t] + sum[t];
-      }
-    }
-    for (int k = 0; k < FL_GRADIENT_PER_ITEM; ++k) {
-      const int column = lid + k * FL_GROUP_SIZE;
-      if (column < FL_COLUMNS) {
-        float sum = 0.0f;
-        for (int row = 0; row < FL_ROWS; ++row) sum = sum + rows[row][column] * residual[row];
-        gradient[k] = gradient[k] + sum;
+#pragma unroll
+        for (int a = 0; a < FL_TILE_ROWS; ++a) sums[k][a] = sum[a];
       }
     }
     if (lid == 0)
@@ -220,19 +240,23 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
     barrier(CLK_LOCAL_MEM_FENCE);
   }
 
-  for (int k = 0; k < FL_SEGMENTS_PER_ITEM; ++k) {
+  for (int k = 0; k < FL_TILES_PER_ITEM; ++k) {
     const int e = lid + k * FL_GROUP_SIZE;
-    if (e < FL_SEGMENTS) {
-      const int i = segment_table[2 * e], j = segment_table[2 * e + 1];
-      /* Entry (i, j) of the row-major upper triangle: the rows before i hold i·P − i(i−1)/2 entries. */
-      const int row_start = i * FL_COLUMNS - (i * (i - 1)) / 2 - i;
-      for (int t = 0; t < FL_SEGMENT && j + t < FL_COLUMNS; ++t)
-        partial_hessian[(long)group * FL_ENTRIES + row_start + j + t] = hessian[k][t];
+    if (e < FL_TILES) {
+      const int i0 = tile_table[2 * e], j0 = tile_table[2 * e + 1];
+      for (int a = 0; a < FL_TILE_ROWS; ++a) {
+        const int i = i0 + a;
+        float entries[FL_LANES];
+        FL_LANES_STORE(sums[k][a], entries);
+        /* Entry (i, j) of the row-major upper triangle: the rows before i hold i·P − i(i−1)/2 entries. */
+        const int row_start = i * FL_COLUMNS - (i * (i - 1)) / 2 - i;
+        for (int t = 0; t < FL_LANES && i < FL_COLUMNS; ++t) {
+          const int j = j0 + t;
+          if (j >= i && j < FL_COLUMNS) partial_hessian[(long)group * FL_ENTRIES + row_start + j] = entries[t];
+          if (j == FL_COLUMNS) partial_gradient[(long)group * FL_COLUMNS + i] = entries[t];
+        }
+      }
     }
-  }
-  for (int k = 0; k < FL_GRADIENT_PER_ITEM; ++k) {
-    const int column = lid + k * FL_GROUP_SIZE;
-    if (column < FL_COLUMNS) partial_gradient[(long)group * FL_COLUMNS + column] = gradient[k];
   }
   if (lid == 0) {
     partial_cost[2 * group] = cost;

@@ -5,7 +5,10 @@
 // the keyframe stages (ActorSolver::solve_keyframes, 4 frames, an unknown actor); and the linearisation kernel
 // alone (DeviceTermKernel::linearize on fixed samples, 86 and 136 columns) against its twin and as a fraction of
 // the FMA peak measured in the same run (bench/peak).
-//   bench_solve [--rig rig.json] [--plugins DIR] [--out DIR] [--device SPEC] [--tracked N]
+//   bench_solve [--rig rig.json] [--plugins DIR] [--out DIR] [--device SPEC] [--tracked N] [--kernel-alone]
+//               [--tile RxW] [--runs N]
+// --kernel-alone skips the tracking and keyframe rows (a kernel's figures in a minute); --tile adds a tile shape of
+// the reduction (ReductionTile) to the kernel-alone comparison; --runs sets its runs per shape (15).
 // Targets: 1080p tracking <= 0.5 s/frame on 2 cores; the reduction >= 30% of the measured FMA peak.
 #include <algorithm>
 #include <cmath>
@@ -212,7 +215,7 @@ json::Value bench_keyframes(compute::Context& context, const PluginHost& host, c
 // rotation, then 3 per row).
 json::Value bench_kernel(compute::Context& context, const PluginHost& host, const Rig& rig, const Scene& scene,
                          const std::vector<float>& albedo, const std::vector<double>& identity, const ShLight& light,
-                         bool with_identity, int segment, int runs, NormalEquations& result) {
+                         bool with_identity, ReductionTile tile, int runs, NormalEquations& result) {
   const LossTerm term(host, "photometric", json::Value::parse(R"({"robust": {"kind": "huber", "scale": 0.05}})"));
   DeviceRig device(context, rig, kIdentityModes);
   device.set_albedo(albedo);
@@ -230,7 +233,7 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
   layout.expression_count = rig.expression_count();
   layout.identity_modes = kIdentityModes;
   const ColumnTable table = ColumnTable::build(layout, coupling, coupling.parameters(start.weights));
-  DeviceTermKernel kernel(context, term, segment);
+  DeviceTermKernel kernel(context, term, tile);
   kernel.set_samples(samples, rig.triangles, rig.vertex_count);
   kernel.set_plate(window);
   const DeviceFrameInputs in = device.linearization_inputs(start.pose, scene.camera, start.light, table);
@@ -255,8 +258,6 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
   twin_in.normals = &copies.normals;
   twin_in.albedo = &albedo;
   twin_in.triangles = &rig.triangles;
-  twin_in.deltas = &device.host_deltas();
-  twin_in.shape_stride = in.shape_stride;
   const std::vector<float> normal_derivatives = device.host_normal_derivatives(copies, table, start.pose);
   twin_in.normal_derivatives = &normal_derivatives;
   twin_in.vertex_count = rig.vertex_count;
@@ -303,7 +304,7 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
           {"residuals", first.residuals},
           {"work_groups", groups},
           {"group_size", kernel.group_size()},
-          {"segment", kernel.segment()},
+          {"tile", std::to_string(kernel.tile().rows) + "x" + std::to_string(kernel.tile().width)},
           {"samples_per_group", kernel.samples_per_group()},
           {"kernel_ms", ms},
           {"kernel_min_ms", *std::min_element(kernel_ms.begin(), kernel_ms.end())},
@@ -336,7 +337,8 @@ int run(int argc, char** argv) {
   const std::vector<float> albedo = skin_albedo(rig, 7);
   const ShLight light = key_fill_light(3);
 
-  Report report("solve");
+  const bool kernel_alone = std::find(argv + 1, argv + argc, std::string("--kernel-alone")) != argv + argc;
+  Report report(kernel_alone ? "solve_kernel" : "solve");
   report.set("device", context.device().platform + " / " + context.device().name);
   const PeakFigures peak_before = measure_peak(context, 5);
   std::cout << "FMA peak " << peak_before.fma_gflops << " GFLOP/s (" << peak_before.fma_variant << "), read "
@@ -349,34 +351,51 @@ int run(int argc, char** argv) {
   struct Size {
     int width, height;
   };
-  for (const Size size : {Size{640, 480}, Size{1920, 1080}}) {
+  std::vector<Size> sizes = {Size{640, 480}, Size{1920, 1080}};
+  if (kernel_alone) sizes.erase(sizes.begin());
+  for (const Size size : sizes) {
     const std::string name = std::to_string(size.width) + "x" + std::to_string(size.height);
     const Scene scene = render_scene(context, rig, albedo, identity, light, size.width, size.height, frames);
-    std::cout << name << ": tracking " << tracked << " frames\n" << std::flush;
-    json::Value tracking = bench_tracking(context, host, rig, scene, albedo, identity, light, tracked);
-    std::cout << name << ": keyframes\n" << std::flush;
-    const json::Value keyframes = bench_keyframes(context, host, rig, scene, light);
-    json::Value row = tracking;
-    row["size"] = name;
-    row["keyframe_stages_s"] = keyframes["seconds"];
-    row["keyframes"] = keyframes;
-    if (size.width == 1920) hd_tracking = row;
-    report.add_row(row);
+    if (!kernel_alone) {
+      std::cout << name << ": tracking " << tracked << " frames\n" << std::flush;
+      json::Value row = bench_tracking(context, host, rig, scene, albedo, identity, light, tracked);
+      std::cout << name << ": keyframes\n" << std::flush;
+      const json::Value keyframes = bench_keyframes(context, host, rig, scene, light);
+      row["size"] = name;
+      row["keyframe_stages_s"] = keyframes["seconds"];
+      row["keyframes"] = keyframes;
+      if (size.width == 1920) hd_tracking = row;
+      report.add_row(row);
+    }
     if (size.width == 1920) {  // the larger face: the sample grid reaches its 6000
-      // Segment 1 (one JᵀWJ entry per work-item, the kernel before segments) against the device's default,
-      // in the same run: the sums must be bit-identical. The peak is measured right before and after, since the
+      // Tile 1x1 (one entry of JᵀWJ per work-item), the GPU's 4x1 and any --tile against the device's default, in
+      // the same run: the sums must be bit-identical. The peak is measured right before and after, since the
       // load of this shared machine moves within a run.
       peak_kernel_before = measure_peak(context, 5);
+      const int runs = std::stoi(argument(argc, argv, "--runs", "15"));
+      std::vector<ReductionTile> tiles = {{1, 1}, {4, 1}};
+      if (const std::string t = argument(argc, argv, "--tile", ""); !t.empty())
+        tiles.push_back({std::stoi(t.substr(0, t.find('x'))), std::stoi(t.substr(t.find('x') + 1))});
+      tiles.push_back({});
       for (bool with_identity : {false, true}) {
-        NormalEquations one, chosen;
-        json::Value k1 = bench_kernel(context, host, rig, scene, albedo, identity, light, with_identity, 1, 15, one);
-        json::Value k = bench_kernel(context, host, rig, scene, albedo, identity, light, with_identity, 0, 15, chosen);
-        k1["size"] = k["size"] = name;
-        k["speedup_over_segment_1"] = k1["kernel_ms"].get<double>() / k["kernel_ms"].get<double>();
-        k["bit_identical_to_segment_1"] =
-            one.hessian == chosen.hessian && one.gradient == chosen.gradient && one.cost == chosen.cost;
-        kernels.push_back(k1);
-        kernels.push_back(k);
+        NormalEquations one, other;
+        json::Value k1;
+        for (const ReductionTile tile : tiles) {
+          json::Value k = bench_kernel(context, host, rig, scene, albedo, identity, light, with_identity, tile, runs,
+                                       k1.is_null() ? one : other);
+          k["size"] = name;
+          k["default_tile"] = tile.rows == 0;
+          if (k1.is_null()) {
+            k1 = k;
+          } else {
+            k["speedup_over_tile_1x1"] = k1["kernel_ms"].get<double>() / k["kernel_ms"].get<double>();
+            k["bit_identical_to_tile_1x1"] =
+                one.hessian == other.hessian && one.gradient == other.gradient && one.cost == other.cost;
+          }
+          kernels.push_back(k);
+          std::cout << "kernel alone, " << k["columns"] << " columns, tile " << k["tile"].get<std::string>() << ": "
+                    << k["kernel_ms"] << " ms\n" << std::flush;
+        }
       }
       peak_kernel_after = measure_peak(context, 5);
     }
@@ -386,7 +405,7 @@ int run(int argc, char** argv) {
     k["fraction_of_fma_peak"] = k["gflops"].get<double>() / fma;
     k["fraction_of_fma_peak_without_sample_evaluation"] = k["gflops_without_sample_evaluation"].get<double>() / fma;
   }
-  hd_kernel = kernels.back();
+  hd_kernel = kernels.back();  // the default tile with 136 columns
 
   report.set("kernel_alone", kernels);
   report.set("peak", {{"fma_gflops_at_start", peak_before.fma_gflops},
@@ -404,23 +423,25 @@ int run(int argc, char** argv) {
              "+ normals + raster + sample draw + plate window of each linearisation), kernel (linearisation "
              "kernel, profiling events), host_reduction (sample uploads, read back, combine in double), combine "
              "(into the problem, albedo gather, host terms), step (damped solves), cost (cost evaluations, "
-             "their rig evaluations included), other (the rest of the wall clock). kernel_alone: 15 runs after "
-             "one warm-up on the 1920x1080 frame's samples, twin single-threaded wall clock; flops: 2 per "
+             "their rig evaluations included), other (the rest of the wall clock). kernel_alone: 15 runs (--runs) after "
+             "one warm-up on the 1920x1080 frame's samples for each tile shape of the reduction (1x1, 4x1, any "
+             "--tile, the device's default, which the targets take), twin single-threaded wall clock; flops: 2 per "
              "multiply-add of the JᵀWJ upper triangle and JᵀWr over every row of every chunk plus the row "
              "fill; the sample evaluation itself is not counted; fractions of the FMA peak against the mean of "
              "bench/peak's measure_peak() right before and right after the kernel_alone runs");
   report.set("load_average_1min", {{"before", load_before}, {"after", load_average()}});
-  const double hd_s = hd_tracking["seconds_per_frame"].get<double>();
+  const double hd_s = kernel_alone ? std::nan("") : hd_tracking["seconds_per_frame"].get<double>();
   const double fraction = hd_kernel["fraction_of_fma_peak"].get<double>();
-  report.set("targets", {{"tracking_1920x1080_s_per_frame_at_most", kTrackingTargetS},
+  json::Value targets = {{"tracking_1920x1080_s_per_frame_at_most", kTrackingTargetS},
                          {"reduction_fraction_of_fma_peak_at_least", kReductionTargetFraction},
-                         {"tracking_met", hd_s <= kTrackingTargetS},
-                         {"reduction_met", fraction >= kReductionTargetFraction}});
+                         {"reduction_met", fraction >= kReductionTargetFraction}};
+  if (!kernel_alone) targets["tracking_met"] = hd_s <= kTrackingTargetS;
+  report.set("targets", targets);
   report.print_table({"size", "seconds_per_frame", "render_ms", "normal_derivatives_ms", "kernel_ms", "host_reduction_ms", "combine_ms",
                       "step_ms", "cost_ms", "other_ms", "iterations", "linearizations", "cost_evaluations",
                       "keyframe_stages_s"});
   for (const json::Value& k : kernels)
-    std::cout << "kernel alone, " << k["columns"] << " columns, segment " << k["segment"] << ", " << k["samples"]
+    std::cout << "kernel alone, " << k["columns"] << " columns, tile " << k["tile"].get<std::string>() << ", " << k["samples"]
               << " samples: " << k["kernel_ms"]
               << " ms (cost kernel " << k["cost_kernel_ms"] << " ms), twin " << k["twin_ms"] << " ms (x"
               << k["twin_over_device"] << "), " << k["gflops"] << " GFLOP/s = " << k["fraction_of_fma_peak"]

@@ -179,15 +179,16 @@ FL_FN void fl_row_header(const facelab_sample* s, const facelab_sample_derivativ
   for (int c = 0; c < 3; ++c) rotation[c] = (jl[c] * q[0] + jl[3 + c] * q[1]) + jl[6 + c] * q[2];
 }
 
-/* A geometric column's rig-space motion of vertex v: coef_a Δ_a[v] + coef_b Δ_b[v], deltas shape-major with
-   `stride` floats per shape (shape −1: none). */
-FL_FN void fl_shape_delta(FL_GLOBAL const float* deltas, int stride, int vertex, int shape_a, float coef_a,
+/* A geometric column's rig-space motion of vertex v: coef_a Δ_a[v] + coef_b Δ_b[v] (shape −1: none), deltas
+   vertex-major with `shapes` shapes of 3 floats per vertex, so that the columns of one vertex are one run of
+   memory (a CPU's cache lines, a GPU's coalesced reads across the columns). */
+FL_FN void fl_shape_delta(FL_GLOBAL const float* deltas, int shapes, int vertex, int shape_a, float coef_a,
                           int shape_b, float coef_b, float* out) {
-  const long v = 3 * (long)vertex;
+  FL_GLOBAL const float* of_vertex = deltas + 3 * (long)vertex * shapes;
   for (int c = 0; c < 3; ++c) {
     float value = 0.0f;
-    if (shape_a >= 0) value = value + coef_a * deltas[(long)shape_a * stride + v + c];
-    if (shape_b >= 0) value = value + coef_b * deltas[(long)shape_b * stride + v + c];
+    if (shape_a >= 0) value = value + coef_a * of_vertex[3 * shape_a + c];
+    if (shape_b >= 0) value = value + coef_b * of_vertex[3 * shape_b + c];
     out[c] = value;
   }
 }
@@ -199,18 +200,6 @@ FL_FN void fl_rotate(const float* frame, const float* d, float* out) {
 }
 
 /* ∂X_cam/∂θ of a geometric column: R · Σ_i w_i (coef_a Δ_a[v_i] + coef_b Δ_b[v_i]). */
-FL_FN void fl_geometric_direction(FL_GLOBAL const float* deltas, int stride, const int* vertices, const float* w,
-                                  int shape_a, float coef_a, int shape_b, float coef_b, const float* frame,
-                                  float* out) {
-  float d[3] = {0.0f, 0.0f, 0.0f};
-  for (int i = 0; i < 3; ++i) {
-    float value[3];
-    fl_shape_delta(deltas, stride, vertices[i], shape_a, coef_a, shape_b, coef_b, value);
-    for (int c = 0; c < 3; ++c) d[c] = d[c] + w[i] * value[c];
-  }
-  fl_rotate(frame, d, out);
-}
-
 /* The sample's normal is n = m / |m| with m = Σ_i w_i n_i (fl_sample_setup), so d_n · ∂n/∂θ = h · Σ_i w_i ∂n_i/∂θ
    with h = (I − n nᵀ) d_n / |m|: the part of a residual's row that every geometric column shares. */
 FL_FN void fl_normal_chain(FL_GLOBAL const float* normals, const int* vertices, const float* w, const float* n,
@@ -220,12 +209,28 @@ FL_FN void fl_normal_chain(FL_GLOBAL const float* normals, const int* vertices, 
   normals_normalise_derivative(n, FL_SQRT((m[0] * m[0] + m[1] * m[1]) + m[2] * m[2]), d_n, h);
 }
 
-/* Σ_i w_i ∂n_i/∂θ of `column`, from kernels/normal_derivatives.cl's table (column-major: vertex_count × 3 floats
-   per column). */
-FL_FN void fl_normal_direction(FL_GLOBAL const float* normal_derivatives, int vertex_count, int column,
-                               const int* vertices, const float* w, float* out) {
-  FL_GLOBAL const float* table = normal_derivatives + (long)column * 3 * vertex_count;
-  fl_interpolate3(table, vertices, w, out);
+/* kernels/normal_derivatives.cl's table: per vertex 6 runs of `fl_column_stride(columns)` floats, the x, y, z of
+   its camera-space motion R·(coef_a Δ_a + coef_b Δ_b) along each column, then the x, y, z of its normal's
+   derivative; 0 in the columns that are not geometric and in the padding. A run holds consecutive columns, so that
+   a block of FL_COLUMN_BLOCK of them is one vector load (a CPU's float8, a GPU's coalesced read across
+   work-items). */
+#define FL_COLUMN_BLOCK 8
+FL_FN int fl_column_stride(int columns) { return (columns + FL_COLUMN_BLOCK - 1) / FL_COLUMN_BLOCK * FL_COLUMN_BLOCK; }
+FL_FN long fl_column_entry(int vertex, int component, int column, int stride) {
+  return ((long)vertex * 6 + component) * stride + column;
+}
+
+/* Σ_i w_i ∂X_i/∂θ and Σ_i w_i ∂n_i/∂θ of `column` at the sample, from that table. */
+FL_FN void fl_column_directions(FL_GLOBAL const float* table, int columns, int column, const int* vertices,
+                                const float* w, float* direction, float* turn) {
+  const int stride = fl_column_stride(columns);
+  for (int c = 0; c < 6; ++c) {
+    const float value = (w[0] * table[fl_column_entry(vertices[0], c, column, stride)] +
+                         w[1] * table[fl_column_entry(vertices[1], c, column, stride)]) +
+                        w[2] * table[fl_column_entry(vertices[2], c, column, stride)];
+    if (c < 3) direction[c] = value;
+    else turn[c - 3] = value;
+  }
 }
 
 #endif

@@ -41,7 +41,7 @@ target_compile_definitions(test_solve_host_terms PRIVATE FACELAB_TEST_PLUGIN_DIR
 add_dependencies(test_solve_host_terms sparsity priors temporal)
 
 facelab_add_test(test_solve_normal_derivatives_ict SOURCES test_normal_derivatives_ict.cpp
-  LIBS facelab_solve facelab_render LABELS rig)
+  LIBS facelab_solve facelab_render facelab_kernel_headers LABELS rig)
 
 facelab_add_test(test_solve_device_rig_samples_ict SOURCES test_device_rig_samples_ict.cpp
   LIBS facelab_solve facelab_render LABELS rig)

@@ -8,6 +8,7 @@
 #include "facelab/gradient_check.h"
 #include "facelab/loss_term.h"
 #include "frame_fixture.h"
+#include "support/test_support.h"
 
 namespace facelab {
 namespace {
@@ -30,8 +31,8 @@ class LinearizeIct : public ::testing::Test {
     ASSERT_GT(samples_.count(), 1500);
   }
 
-  NormalEquations device(const LossTerm& term, const FrameColumns& layout) {
-    DeviceTermKernel kernel(frame_.context, term);
+  NormalEquations device(const LossTerm& term, const FrameColumns& layout, ReductionTile tile = {}) {
+    DeviceTermKernel kernel(frame_.context, term, tile);
     kernel.set_samples(samples_, frame_.rig->triangles, frame_.rig->vertex_count);
     kernel.set_plate(window_);
     const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
@@ -46,8 +47,6 @@ class LinearizeIct : public ::testing::Test {
     in.normals = &host.normals;
     in.albedo = &frame_.albedo;
     in.triangles = &frame_.rig->triangles;
-    in.deltas = &frame_.device->host_deltas();
-    in.shape_stride = 3 * ((frame_.rig->vertex_count + 63) / 64 * 64);
     const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
     const std::vector<float> normal_derivatives = frame_.device->host_normal_derivatives(host, table, state_.pose);
     in.normal_derivatives = &normal_derivatives;
@@ -97,6 +96,26 @@ TEST_F(LinearizeIct, DeviceNormalEquationsAreBitIdenticalAcrossRuns) {
   EXPECT_EQ(a.hessian, b.hessian);
   EXPECT_EQ(a.gradient, b.gradient);
   EXPECT_EQ(a.cost, b.cost);
+}
+
+// A CPU's float8 tiles and a GPU's one-column tiles sum every entry in the same order.
+TEST_F(LinearizeIct, DeviceNormalEquationsAreTheSameBitsForEveryReductionTile) {
+  const LossTerm term(host_, "photometric");
+  const FrameColumns layout = all_columns(*frame_.rig);
+  const NormalEquations reference = device(term, layout, {1, 1});
+  for (const ReductionTile tile : {ReductionTile{4, 1}, ReductionTile{8, 4}, ReductionTile{3, 8}, ReductionTile{}}) {
+    const NormalEquations other = device(term, layout, tile);
+    EXPECT_EQ(other.hessian, reference.hessian) << tile.rows << "x" << tile.width;
+    EXPECT_EQ(other.gradient, reference.gradient) << tile.rows << "x" << tile.width;
+    EXPECT_EQ(other.cost, reference.cost) << tile.rows << "x" << tile.width;
+  }
+}
+
+TEST_F(LinearizeIct, ATileOfAnotherWidthIsRefused) {
+  const LossTerm term(host_, "photometric");
+  const Error e = test::capture_error([&] { DeviceTermKernel kernel(frame_.context, term, {4, 16}); });
+  EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+  EXPECT_NE(e.message().find("4x16"), std::string::npos) << e.message();
 }
 
 TEST_F(LinearizeIct, CostKernelEqualsTheLinearisationsCost) {

@@ -1,6 +1,7 @@
-// The vertex normals' derivatives along the geometric columns (kernels/normal_derivatives.cl) on an ICT frame:
-// the device equals the twin, the twin agrees with central differences of the normals themselves, and the
-// comparison flags normals held fixed (the approximation the linearisation made before).
+// The vertices' motions and their normals' derivatives along the geometric columns (kernels/normal_derivatives.cl)
+// on an ICT frame: the device equals the twin, the twin agrees with central differences of the positions and of
+// the normals themselves, and the comparison flags normals held fixed (the approximation the linearisation made
+// before).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 #include "facelab/rig_eval.h"
 #include "facelab/vertex_visibility.h"
 #include "frame_fixture.h"
+#include "shared/linearize.h"
 
 namespace facelab {
 namespace {
@@ -31,29 +33,34 @@ class NormalDerivativesIct : public ::testing::Test {
     return frame_.device->host_normal_derivatives(host_, table_, state_.pose);
   }
 
-  // The normals (host) at the state moved by h along geometric column `column` of the table.
-  std::vector<float> normals_moved(int column, double h) const {
+  // The camera-space positions (host) at the state moved by h along geometric column `column` of the table.
+  std::vector<float> positions_moved(int column, double h) const {
     test::FrameState s = state_;
     const int weights = layout_.weights_offset(), identity = layout_.identity_offset();
     if (column >= identity) s.identity[column - identity] += h;
     else s.weights[column - weights] += h;
-    const auto positions =
-        evaluate_rig_twin(*frame_.rig, 50, frame_.coefficients(s), s.pose, frame_.camera).camera_positions;
-    return compute_normals_twin(positions, frame_.rig->triangles,
+    return evaluate_rig_twin(*frame_.rig, 50, frame_.coefficients(s), s.pose, frame_.camera).camera_positions;
+  }
+
+  // Their normals.
+  std::vector<float> normals_moved(int column, double h) const {
+    return compute_normals_twin(positions_moved(column, h), frame_.rig->triangles,
                                 build_vertex_triangles(frame_.rig->triangles, frame_.rig->vertex_count,
                                                        opaque_triangles(*frame_.rig)));
   }
 
   // |derivative − central difference| / |central difference| over the listed vertices (2-norms: the normals are
-  // floats of float positions, so a single vertex's difference is noisy) for a column.
-  double disagreement(const std::vector<float>& derivatives, int column, double h) const {
-    const std::vector<float> plus = normals_moved(column, h), minus = normals_moved(column, -h);
-    const int n = frame_.rig->vertex_count;
+  // floats of float positions, so a single vertex's difference is noisy) for a column: of the normals, or with
+  // `motion` of the positions.
+  double disagreement(const std::vector<float>& derivatives, int column, double h, bool motion = false) const {
+    const std::vector<float> plus = motion ? positions_moved(column, h) : normals_moved(column, h);
+    const std::vector<float> minus = motion ? positions_moved(column, -h) : normals_moved(column, -h);
+    const int stride = fl_column_stride(table_.count());
     double error = 0, scale = 0;
     for (int v : vertices_)
       for (int c = 0; c < 3; ++c) {
         const double numeric = (double(plus[3 * v + c]) - minus[3 * v + c]) / (2 * h);
-        const double analytic = derivatives[(std::size_t(column) * n + v) * 3 + c];
+        const double analytic = derivatives[fl_column_entry(v, motion ? c : 3 + c, column, stride)];
         error += (analytic - numeric) * (analytic - numeric);
         scale += numeric * numeric;
       }
@@ -78,11 +85,12 @@ TEST_F(NormalDerivativesIct, DeviceEqualsTheTwin) {
             CL_SUCCESS);
   // Every column is geometric; the rows of the samples' vertices are the defined ones.
   const std::vector<int> vertices = samples_.vertices(frame_.rig->triangles, frame_.rig->vertex_count);
+  const int stride = fl_column_stride(table_.count());
   double worst = 0, largest = 0;
   for (int column = 0; column < table_.count(); ++column)
     for (int v : vertices)
-      for (int c = 0; c < 3; ++c) {
-        const std::size_t i = (std::size_t(column) * frame_.rig->vertex_count + v) * 3 + c;
+      for (int c = 0; c < 6; ++c) {
+        const std::size_t i = fl_column_entry(v, c, column, stride);
         worst = std::max(worst, double(std::fabs(device[i] - expected[i])));
         largest = std::max(largest, double(std::fabs(expected[i])));
       }
@@ -106,6 +114,20 @@ TEST_F(NormalDerivativesIct, TwinAgreesWithFiniteDifferencesOfTheNormals) {
     std::printf("identity %-5d relative %.2e\n", k, error);
     EXPECT_LT(error, 1e-2) << "identity " << k;  // measured 1.4e-3 .. 2.8e-3
   }
+}
+
+TEST_F(NormalDerivativesIct, TwinMotionsAgreeWithFiniteDifferencesOfThePositions) {
+  const std::vector<float> derivatives = twin();
+  vertices_ = samples_.vertices(frame_.rig->triangles, frame_.rig->vertex_count);
+  for (const char* name : {"jawOpen", "mouthClose", "browInnerUp_L"}) {
+    const double error =
+        disagreement(derivatives, layout_.weights_offset() + frame_.rig->expression_index(name), 2e-2, true);
+    std::printf("%-14s motion relative %.2e\n", name, error);
+    EXPECT_LT(error, 1e-3) << name;
+  }
+  const double error = disagreement(derivatives, layout_.identity_offset() + 7, 5e-2, true);
+  std::printf("identity 7      motion relative %.2e\n", error);
+  EXPECT_LT(error, 1e-3);
 }
 
 TEST_F(NormalDerivativesIct, NormalsHeldFixedAreFlagged) {

@@ -17,6 +17,10 @@
 
 namespace facelab {
 
+// The linearisation's layout of the rig's shapes (shared/linearize.h's fl_shape_delta): per vertex the deltas of the
+// first `identity_modes` identity modes, then of the expressions, 3 floats each; RigEvaluator's order, transposed.
+std::vector<float> vertex_major_deltas(const Rig& rig, int identity_modes);
+
 class DeviceRig {
  public:
   // Samples are drawn on the triangles of `sample_region` ("face") that opaque_triangles(rig) keeps; every opaque
@@ -52,7 +56,6 @@ class DeviceRig {
   HostCopies read() const;
   // Host copies for the twin: normal_derivatives_twin over the same vertices.
   std::vector<float> host_normal_derivatives(const HostCopies& host, const ColumnTable& table, const Pose& pose) const;
-  const std::vector<float>& host_deltas() const;  // the device's delta layout, made on first use
 
   const Rig& rig() const { return rig_; }
   int identity_modes() const { return evaluator_.identity_modes(); }
@@ -71,9 +74,11 @@ class DeviceRig {
   std::vector<std::int32_t> opaque_;
   std::vector<std::uint8_t> sampleable_;  // per triangle id
   std::vector<int> sample_vertices_;      // vertices of the sample region's triangles, for windows
-  cl::Buffer triangles_, opaque_ids_, albedo_buffer_;
+  cl::Buffer triangles_, opaque_ids_, albedo_buffer_, deltas_;
+  int shape_count_ = 0;
   std::vector<float> albedo_;
   VisibilityBuffer visibility_;
+  const std::vector<float>& host_deltas() const;  // vertex_major_deltas(), as on the device, made on first use
   mutable std::vector<float> host_deltas_;
   mutable std::vector<float> pixels_;
   double render_ms_ = 0;

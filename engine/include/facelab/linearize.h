@@ -87,8 +87,6 @@ struct DeviceFrameInputs {
   const cl::Buffer* normals = nullptr;           // camera space
   const cl::Buffer* albedo = nullptr;            // 3 floats per vertex
   const cl::Buffer* triangles = nullptr;         // the rig's triangles
-  const cl::Buffer* deltas = nullptr;            // RigEvaluator::deltas()
-  int shape_stride = 0;
   // For linearize(): NormalDerivativesKernel::derivatives() at this evaluation along the same column table, and
   // the rig's vertex count (its layout).
   const cl::Buffer* normal_derivatives = nullptr;
@@ -104,8 +102,6 @@ struct TwinFrameInputs {
   const std::vector<float>* normals = nullptr;
   const std::vector<float>* albedo = nullptr;
   const std::vector<std::int32_t>* triangles = nullptr;
-  const std::vector<float>* deltas = nullptr;    // same layout as on the device
-  int shape_stride = 0;
   const std::vector<float>* normal_derivatives = nullptr;  // normal_derivatives_twin, for linearize_twin
   int vertex_count = 0;
   Pose pose;
@@ -117,14 +113,25 @@ struct TwinFrameInputs {
 // matrix (3): the row sums, Σ_s w_v λw (∂r/∂a)², so that a −= g/h is a descent step (kernels/linearize.cl).
 using AlbedoGradient = std::vector<float>;  // 6 per vertex
 
+// How many consecutive columns a work-item of the linearisation's kernels takes at once (kernels/shared/lanes.h):
+// 8 on a CPU, one float8 of its vector unit; 1 on a GPU, whose consecutive work-items take consecutive columns.
+int column_lanes(const compute::DeviceInfo& device);
+
+// The block of [J | r]ᵀ[J | r] that one work-item of the linearisation accumulates: `rows` consecutive rows by
+// `width` consecutive columns (1, 4 or 8; the row fill goes in runs of the same width). 0 takes the device's: 8
+// rows by column_lanes() (on a GPU, consecutive work-items then read consecutive local memory banks).
+struct ReductionTile {
+  int rows = 0;
+  int width = 0;
+};
+
 // A device loss term's kernels on one device, built per column count (kernels/linearize.cl). Samples and the
 // plate window are uploaded once per linearisation round and stay frozen while the parameters move.
 class DeviceTermKernel {
  public:
-  // Error(kKernel) naming the term's library when its source does not compile. `segment`: the entries of one row
-  // of JᵀWJ that a work-item sums together (kernels/linearize.cl; the result is the same for any); 0 takes the
-  // device's: 8 on a CPU, whose vector units then read the rows contiguously, 1 on a GPU (local memory banks).
-  DeviceTermKernel(compute::Context& context, const LossTerm& term, int segment = 0);
+  // Error(kKernel) naming the term's library when its source does not compile. `tile`: the block of JᵀWJ a
+  // work-item sums (kernels/linearize.cl; the result is the same bits for any); its zeros take the device's.
+  DeviceTermKernel(compute::Context& context, const LossTerm& term, ReductionTile tile = {});
 
   // `triangles` and `vertex_count`: the rig's, for the albedo gather lists (vertex → samples).
   void set_samples(const SurfaceSamples& samples, const std::vector<std::int32_t>& triangles, int vertex_count);
@@ -141,7 +148,7 @@ class DeviceTermKernel {
 
   int samples_per_group() const { return samples_per_group_; }
   int group_size() const { return group_size_; }
-  int segment() const { return segment_; }
+  ReductionTile tile() const { return tile_; }
   double last_kernel_ms() const { return last_kernel_ms_; }
 
  private:
@@ -153,15 +160,15 @@ class DeviceTermKernel {
   std::vector<float> params_;
   int group_size_ = 64;
   int samples_per_group_ = 256;
-  int segment_ = 8;
+  ReductionTile tile_;
   std::map<int, cl::Kernel> linearize_kernels_;
-  std::map<int, std::vector<std::int32_t>> entry_tables_, segment_tables_;
+  std::map<int, std::vector<std::int32_t>> entry_tables_, tile_tables_;
   cl::Kernel cost_kernel_, gather_kernel_;
   cl::Buffer sample_triangles_, sample_barycentrics_, sample_albedo_, plate_, params_buffer_, frame_buffer_,
-      light_buffer_, column_table_, column_coefficients_, entry_table_, partial_hessian_, partial_gradient_,
+      light_buffer_, column_table_, tile_table_, partial_hessian_, partial_gradient_,
       partial_cost_, gather_offsets_, gather_entries_, vertex_albedo_;
   std::size_t sample_triangles_bytes_ = 0, sample_barycentrics_bytes_ = 0, sample_albedo_bytes_ = 0,
-              plate_bytes_ = 0, column_table_bytes_ = 0, column_coefficients_bytes_ = 0, entry_table_bytes_ = 0,
+              plate_bytes_ = 0, column_table_bytes_ = 0, tile_table_bytes_ = 0,
               partial_hessian_bytes_ = 0, partial_gradient_bytes_ = 0, partial_cost_bytes_ = 0,
               gather_offsets_bytes_ = 0, gather_entries_bytes_ = 0, vertex_albedo_bytes_ = 0;
   SurfaceSamples samples_;

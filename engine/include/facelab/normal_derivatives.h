@@ -1,6 +1,7 @@
 // The exact derivative of the vertex normals (facelab/normals.h) along each geometric column of a frame's
-// column table (expression weights, identity modes), for the vertices that samples read: the normal part of a
-// weights or identity row of the linearisation (kernels/normal_derivatives.cl), on the device and in the twin.
+// column table (expression weights, identity modes), for the vertices that samples read, tabulated beside the
+// vertex's own motion: the geometric part of a weights or identity row of the linearisation
+// (kernels/normal_derivatives.cl), on the device and in the twin.
 // `adjacency` must outlive the kernel.
 #pragma once
 
@@ -25,12 +26,13 @@ class NormalDerivativesKernel {
   const std::vector<int>& vertices() const { return vertices_list_; }
 
   // At the camera-space `positions` of the evaluation with rotation `pose` and its `normals` (computed from
-  // them, with the same adjacency), along `table`'s columns through `deltas` (RigEvaluator::deltas(),
-  // `shape_stride` floats per shape). Runs the kernels and waits for them.
-  void compute(const cl::Buffer& positions, const NormalsKernel& normals, const cl::Buffer& deltas, int shape_stride,
+  // them, with the same adjacency), along `table`'s columns through `deltas` (vertex_major_deltas(), `shapes`
+  // per vertex). Runs the kernels and waits for them.
+  void compute(const cl::Buffer& positions, const NormalsKernel& normals, const cl::Buffer& deltas, int shapes,
                const ColumnTable& table, const Pose& pose);
-  // table.count() × vertex_count × 3 floats, column-major (shared/linearize.h's fl_normal_direction); defined
-  // for the listed vertices of the geometric columns only, the rows the samples read.
+  // Per vertex and column its camera-space motion and its normal's derivative, in shared/linearize.h's layout
+  // (fl_column_entry, vertex_count × 6 × fl_column_stride(table.count()) floats); defined for the listed vertices
+  // only, the rows the samples read.
   const cl::Buffer& derivatives() const { return derivatives_; }
   double last_kernel_ms() const { return last_kernel_ms_; }
 
@@ -38,12 +40,13 @@ class NormalDerivativesKernel {
   compute::Context& context_;
   const VertexTriangles& adjacency_;
   int vertex_count_ = 0, triangle_total_ = 0;
-  std::vector<int> vertices_list_, triangle_list_;
-  cl::Buffer triangles_, offsets_, incident_, vertices_, triangle_list_buffer_, slot_, column_table_,
+  std::vector<std::int32_t> triangles_host_;
+  std::vector<int> vertices_list_, triangle_list_, corner_list_;  // corners: of the listed triangles
+  cl::Buffer triangles_, offsets_, incident_, vertices_, triangle_list_buffer_, corner_list_buffer_, slot_, column_table_,
       column_coefficients_, frame_, triangle_derivatives_, derivatives_;
   std::size_t derivatives_bytes_ = 0, triangle_derivatives_bytes_ = 0, column_table_bytes_ = 0,
               column_coefficients_bytes_ = 0;
-  cl::Kernel triangle_kernel_, kernel_;
+  cl::Kernel motion_kernel_, triangle_kernel_, kernel_;
   double last_kernel_ms_ = 0;
 };
 
@@ -51,7 +54,7 @@ class NormalDerivativesKernel {
 std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
                                            const std::vector<std::int32_t>& triangles,
                                            const VertexTriangles& adjacency, const std::vector<int>& vertices,
-                                           const std::vector<float>& deltas, int shape_stride,
+                                           const std::vector<float>& deltas, int shapes,
                                            const ColumnTable& table, const Pose& pose);
 
 }  // namespace facelab

@@ -9,6 +9,19 @@
 
 namespace facelab {
 
+std::vector<float> vertex_major_deltas(const Rig& rig, int identity_modes) {
+  const int shapes = identity_modes + rig.expression_count();
+  const std::size_t values = 3 * std::size_t(rig.vertex_count);
+  std::vector<float> deltas(std::max<std::size_t>(3 * std::size_t(shapes) * rig.vertex_count, 1), 0.0f);
+  for (int s = 0; s < shapes; ++s) {
+    const float* source = s < identity_modes ? rig.identity_deltas.data() + s * values
+                                             : rig.expression_deltas.data() + (s - identity_modes) * values;
+    for (int v = 0; v < rig.vertex_count; ++v)
+      for (int c = 0; c < 3; ++c) deltas[(std::size_t(v) * shapes + s) * 3 + c] = source[3 * std::size_t(v) + c];
+  }
+  return deltas;
+}
+
 DeviceRig::DeviceRig(compute::Context& context, const Rig& rig, int identity_modes, const std::string& sample_region)
     : context_(context),
       rig_(rig),
@@ -34,6 +47,8 @@ DeviceRig::DeviceRig(compute::Context& context, const Rig& rig, int identity_mod
   normal_derivatives_ = std::make_unique<NormalDerivativesKernel>(context, rig.triangles, rig.vertex_count, adjacency_);
   triangles_ = compute::upload(context, rig.triangles, "the rig's triangles");
   opaque_ids_ = compute::upload(context, opaque_, "the opaque triangle ids");
+  shape_count_ = identity_modes + rig.expression_count();
+  deltas_ = compute::upload(context, vertex_major_deltas(rig, identity_modes), "the rig's vertex-major deltas");
   set_albedo(std::vector<float>(3 * std::size_t(rig.vertex_count), 0.5f));
 }
 
@@ -83,17 +98,22 @@ SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples
   // The grid is anchored to the plate's pixels, not to the region: a region that moves by a pixel between two
   // linearisations keeps sampling the same pixels, so their costs stay comparable.
   const auto first_on_grid = [stride](int from) { return (from + stride - 1) / stride * stride; };
-  for (int y = first_on_grid(region.y0); y < region.y1; y += stride) {
-    for (int x = first_on_grid(region.x0); x < region.x1; x += stride) {
-      const long i = long(y - region.y0) * region.width() + (x - region.x0);
-      const std::int32_t t = visibility_.triangle[i];
-      if (t < 0 || !sampleable_[t]) continue;
-      if (occluder_depth && (*occluder_depth)[std::size_t(y) * camera.width + x] < visibility_.depth[i]) continue;
-      samples.triangles.push_back(t);
-      samples.barycentrics.push_back(visibility_.barycentrics[2 * i]);
-      samples.barycentrics.push_back(visibility_.barycentrics[2 * i + 1]);
-    }
-  }
+  // The grid is walked in blocks of kBlock × kBlock points, so that consecutive samples (a chunk of the
+  // linearisation's work-group) lie on one patch of the face and share its vertices' rows in cache.
+  constexpr int kBlock = 4;
+  const int x0 = first_on_grid(region.x0), y0 = first_on_grid(region.y0), step = kBlock * stride;
+  for (int by = y0; by < region.y1; by += step)
+    for (int bx = x0; bx < region.x1; bx += step)
+      for (int y = by; y < std::min(by + step, region.y1); y += stride)
+        for (int x = bx; x < std::min(bx + step, region.x1); x += stride) {
+          const long i = long(y - region.y0) * region.width() + (x - region.x0);
+          const std::int32_t t = visibility_.triangle[i];
+          if (t < 0 || !sampleable_[t]) continue;
+          if (occluder_depth && (*occluder_depth)[std::size_t(y) * camera.width + x] < visibility_.depth[i]) continue;
+          samples.triangles.push_back(t);
+          samples.barycentrics.push_back(visibility_.barycentrics[2 * i]);
+          samples.barycentrics.push_back(visibility_.barycentrics[2 * i + 1]);
+        }
   // The linearisation differentiates the normals of these samples' vertices only.
   normal_derivatives_->set_vertices(samples.vertices(rig_.triangles, rig_.vertex_count));
   return samples;
@@ -105,8 +125,6 @@ DeviceFrameInputs DeviceRig::inputs(const Pose& pose, const Intrinsics& camera, 
   in.normals = &normals_.normals();
   in.albedo = &albedo_buffer_;
   in.triangles = &triangles_;
-  in.deltas = &evaluator_.deltas();
-  in.shape_stride = evaluator_.shape_stride();
   in.pose = pose;
   in.camera = camera;
   in.light = light;
@@ -115,8 +133,7 @@ DeviceFrameInputs DeviceRig::inputs(const Pose& pose, const Intrinsics& camera, 
 
 DeviceFrameInputs DeviceRig::linearization_inputs(const Pose& pose, const Intrinsics& camera, const ShLight& light,
                                                   const ColumnTable& table) {
-  normal_derivatives_->compute(evaluator_.camera_positions(), normals_, evaluator_.deltas(), evaluator_.shape_stride(),
-                               table, pose);
+  normal_derivatives_->compute(evaluator_.camera_positions(), normals_, deltas_, shape_count_, table, pose);
   DeviceFrameInputs in = inputs(pose, camera, light);
   in.normal_derivatives = &normal_derivatives_->derivatives();
   in.vertex_count = rig_.vertex_count;
@@ -126,7 +143,7 @@ DeviceFrameInputs DeviceRig::linearization_inputs(const Pose& pose, const Intrin
 std::vector<float> DeviceRig::host_normal_derivatives(const HostCopies& host, const ColumnTable& table,
                                                       const Pose& pose) const {
   return normal_derivatives_twin(host.camera_positions, rig_.triangles, adjacency_, normal_derivatives_->vertices(),
-                                 host_deltas(), evaluator_.shape_stride(), table, pose);
+                                 host_deltas(), shape_count_, table, pose);
 }
 
 DeviceRig::HostCopies DeviceRig::read() const {
@@ -139,12 +156,7 @@ DeviceRig::HostCopies DeviceRig::read() const {
 }
 
 const std::vector<float>& DeviceRig::host_deltas() const {
-  if (host_deltas_.empty()) {
-    const std::size_t bytes = evaluator_.deltas().getInfo<CL_MEM_SIZE>();
-    host_deltas_.resize(bytes / sizeof(float));
-    compute::check(context_.queue().enqueueReadBuffer(evaluator_.deltas(), CL_TRUE, 0, bytes, host_deltas_.data()),
-                   "reading the rig's deltas");
-  }
+  if (host_deltas_.empty()) host_deltas_ = vertex_major_deltas(rig_, evaluator_.identity_modes());
   return host_deltas_;
 }
 

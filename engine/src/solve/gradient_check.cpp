@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "facelab/device_rig.h"
 #include "facelab/normal_derivatives.h"
 #include "facelab/normals.h"
 #include "facelab/rig_eval.h"
@@ -10,20 +11,6 @@
 
 namespace facelab {
 namespace {
-
-// The device's delta layout on the host (identity modes first, then expressions, padded to 64 vertices).
-std::vector<float> stacked_deltas(const Rig& rig, int identity_modes, int& stride) {
-  stride = 3 * ((rig.vertex_count + 63) / 64 * 64);
-  const std::size_t values = 3 * std::size_t(rig.vertex_count);
-  const int shapes = identity_modes + rig.expression_count();
-  std::vector<float> deltas(std::size_t(std::max(shapes, 1)) * stride, 0.0f);
-  for (int s = 0; s < shapes; ++s) {
-    const float* source = s < identity_modes ? rig.identity_deltas.data() + s * values
-                                             : rig.expression_deltas.data() + (s - identity_modes) * values;
-    std::copy(source, source + values, deltas.begin() + std::size_t(s) * stride);
-  }
-  return deltas;
-}
 
 struct TwinState {
   std::vector<float> positions, normals;
@@ -35,7 +22,7 @@ class TwinCost {
            const PlateWindow& plate, const std::vector<float>& albedo, const Intrinsics& camera)
       : term_(term), rig_(rig), modes_(identity_modes), samples_(samples), plate_(plate), albedo_(albedo),
         camera_(camera), coupling_(WeightCoupling::of(rig.expression_names)) {
-    deltas_ = stacked_deltas(rig, identity_modes, stride_);
+    deltas_ = vertex_major_deltas(rig, identity_modes);
     adjacency_ = build_vertex_triangles(rig.triangles, rig.vertex_count, opaque_triangles(rig));
     sample_vertices_ = samples.vertices(rig.triangles, rig.vertex_count);
   }
@@ -56,8 +43,6 @@ class TwinCost {
     in.normals = &state.normals;
     in.albedo = &albedo_;
     in.triangles = &rig_.triangles;
-    in.deltas = &deltas_;
-    in.shape_stride = stride_;
     in.pose = p.pose;
     in.camera = camera_;
     in.light = p.light;
@@ -88,7 +73,7 @@ class TwinCost {
     TwinFrameInputs in = inputs(p, state);
     const ColumnTable table = ColumnTable::build(layout, coupling_, p.weights);
     const std::vector<float> normal_derivatives = normal_derivatives_twin(
-        state.positions, rig_.triangles, adjacency_, sample_vertices_, deltas_, stride_, table, p.pose);
+        state.positions, rig_.triangles, adjacency_, sample_vertices_, deltas_, modes_ + rig_.expression_count(), table, p.pose);
     in.normal_derivatives = &normal_derivatives;
     in.vertex_count = rig_.vertex_count;
     return linearize_twin(term_, samples_, plate_, in, table);
@@ -104,7 +89,6 @@ class TwinCost {
   Intrinsics camera_;
   WeightCoupling coupling_;
   std::vector<float> deltas_;
-  int stride_ = 0;
   VertexTriangles adjacency_;
   std::vector<int> sample_vertices_;
 };

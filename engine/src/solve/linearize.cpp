@@ -17,18 +17,32 @@ constexpr const char* kMarker = "/* FACELAB_LOSS_FUNCTION */";
 
 int upper_entries(int columns) { return columns * (columns + 1) / 2; }
 
-// Row-major upper triangle in runs of `segment` entries of a row, (i, first j) each: with segment 1,
-// (0,0), (0,1), ..., (0,P−1), (1,1), ...
-std::vector<std::int32_t> entry_table(int columns, int segment = 1) {
+// Row-major upper triangle, (i, j) per entry: (0,0), (0,1), ..., (0,P−1), (1,1), ...
+std::vector<std::int32_t> entry_table(int columns) {
   std::vector<std::int32_t> table;
   table.reserve(2 * upper_entries(columns));
   for (int i = 0; i < columns; ++i)
-    for (int j = i; j < columns; j += segment) {
+    for (int j = i; j < columns; ++j) {
       table.push_back(i);
       table.push_back(j);
     }
   return table;
 }
+
+// The tiles (i0, j0) of [J | r]ᵀ[J | r] that hold an entry of JᵀWJ's upper triangle or of JᵀWr (column P), in
+// row-major order: i0 in steps of the tile's rows, j0 in steps of its width, aligned, from the tile that reaches
+// the diagonal to the one that holds column P.
+std::vector<std::int32_t> tile_table(int columns, ReductionTile tile) {
+  std::vector<std::int32_t> table;
+  for (int i0 = 0; i0 < columns; i0 += tile.rows)
+    for (int j0 = i0 / tile.width * tile.width; j0 <= columns; j0 += tile.width) {
+      table.push_back(i0);
+      table.push_back(j0);
+    }
+  return table;
+}
+
+int round_up(int n, int step) { return (n + step - 1) / step * step; }
 
 std::string with_loss_function(const std::string& kernel, const std::string& loss) {
   const auto at = kernel.find(kMarker);
@@ -56,6 +70,8 @@ void prefilter_line(float* v, int count, int stride) {
 }
 
 }  // namespace
+
+int column_lanes(const compute::DeviceInfo& device) { return device.is_gpu ? 1 : 8; }
 
 PlateWindow make_plate_window(const Image& plate, const PixelRegion& region) {
   PlateWindow w;
@@ -197,13 +213,19 @@ std::array<float, 27> frame_constants(const Pose& pose, const Intrinsics& camera
   return f;
 }
 
-DeviceTermKernel::DeviceTermKernel(compute::Context& context, const LossTerm& term, int segment)
+DeviceTermKernel::DeviceTermKernel(compute::Context& context, const LossTerm& term, ReductionTile tile)
     : context_(context), term_(term), source_(term.device_source()), params_(term.parameters()) {
   if (!term.device())
     throw Error(ErrorKind::kUsage, "loss term '" + term.name() + "' is a host term, not a device term");
-  group_size_ = context_.device().is_gpu ? 256 : 64;
-  samples_per_group_ = context_.device().is_gpu ? 512 : 256;
-  segment_ = segment > 0 ? segment : context_.device().is_gpu ? 1 : 8;
+  const bool gpu = context_.device().is_gpu;
+  group_size_ = gpu ? 256 : 64;
+  samples_per_group_ = gpu ? 512 : 256;
+  tile_.rows = tile.rows > 0 ? tile.rows : 8;
+  tile_.width = tile.width > 0 ? tile.width : column_lanes(context_.device());
+  if ((tile_.width != 1 && tile_.width != 4 && tile_.width != 8) || tile_.rows > 16)
+    throw Error(ErrorKind::kUsage, "a reduction tile is 1 to 16 rows by 1, 4 or 8 columns, not " +
+                                       std::to_string(tile_.rows) + "x" + std::to_string(tile_.width))
+        .kernel("linearize");
   cl_int status = CL_SUCCESS;
   params_buffer_ = cl::Buffer(context_.context(), CL_MEM_READ_ONLY, FACELAB_SAMPLE_MAX_PARAMS * sizeof(float),
                               nullptr, &status);
@@ -226,15 +248,18 @@ DeviceTermKernel::DeviceTermKernel(compute::Context& context, const LossTerm& te
 
 cl::Kernel& DeviceTermKernel::linearize_kernel(int columns) {
   if (auto it = linearize_kernels_.find(columns); it != linearize_kernels_.end()) return it->second;
-  std::vector<std::int32_t> segments = entry_table(columns, segment_);
-  const int segment_count = static_cast<int>(segments.size() / 2);
+  std::vector<std::int32_t> tiles = tile_table(columns, tile_);
+  const int tile_count = static_cast<int>(tiles.size() / 2);
+  // The row holds the columns and the residual, and reaches as far as the last tile's rows and width and the
+  // fill's column blocks do.
+  const int row_stride =
+      std::max({round_up(columns + 1, tile_.width), round_up(columns, tile_.rows), fl_column_stride(columns)});
   const std::string options =
       "-DFL_COLUMNS=" + std::to_string(columns) + " -DFL_GROUP_SIZE=" + std::to_string(group_size_) +
-      " -DFL_CHUNK=" + std::to_string(kChunk) + " -DFL_SEGMENT=" + std::to_string(segment_) +
-      " -DFL_SEGMENTS=" + std::to_string(segment_count) +
-      " -DFL_SEGMENTS_PER_ITEM=" + std::to_string((segment_count + group_size_ - 1) / group_size_) +
-      " -DFL_GRADIENT_PER_ITEM=" + std::to_string((columns + group_size_ - 1) / group_size_) +
-      " -DFACELAB_LOSS_SAMPLE=" + term_.sample_symbol();
+      " -DFL_CHUNK=" + std::to_string(kChunk) + " -DFL_TILE_ROWS=" + std::to_string(tile_.rows) +
+      " -DFL_LANES=" + std::to_string(tile_.width) + " -DFL_TILES=" + std::to_string(tile_count) +
+      " -DFL_TILES_PER_ITEM=" + std::to_string((tile_count + group_size_ - 1) / group_size_) +
+      " -DFL_ROW_STRIDE=" + std::to_string(row_stride) + " -DFACELAB_LOSS_SAMPLE=" + term_.sample_symbol();
   const std::string source = with_loss_function(compute::kernel_source_text(kProgram), source_);
   const cl::Program* program = nullptr;
   try {
@@ -249,7 +274,7 @@ cl::Kernel& DeviceTermKernel::linearize_kernel(int columns) {
   cl::Kernel kernel(*program, "linearize", &status);
   compute::check(status, "creating kernel linearize", "linearize");
   entry_tables_[columns] = entry_table(columns);
-  segment_tables_[columns] = std::move(segments);
+  tile_tables_[columns] = std::move(tiles);
   return linearize_kernels_.emplace(columns, std::move(kernel)).first->second;
 }
 
@@ -306,10 +331,7 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   compute::check(queue.enqueueWriteBuffer(light_buffer_, CL_TRUE, 0, sizeof(ShLight), frame.light.data()),
                  "writing the light", "linearize");
   compute::write(context_, column_table_, column_table_bytes_, table.columns, "the column table", kProgram);
-  compute::write(context_, column_coefficients_, column_coefficients_bytes_, table.coefficients,
-                 "the column coefficients", kProgram);
-  compute::write(context_, entry_table_, entry_table_bytes_, segment_tables_.at(columns), "the segment table",
-                 kProgram);
+  compute::write(context_, tile_table_, tile_table_bytes_, tile_tables_.at(columns), "the tile table", kProgram);
   compute::reserve(context_, partial_hessian_, partial_hessian_bytes_, sizeof(float) * entries * groups,
                    "the JᵀWJ partials", "linearize");
   compute::reserve(context_, partial_gradient_, partial_gradient_bytes_, sizeof(float) * columns * groups,
@@ -327,13 +349,9 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   kernel.setArg(arg++, *frame.camera_positions);
   kernel.setArg(arg++, *frame.normals);
   kernel.setArg(arg++, *frame.albedo);
-  kernel.setArg(arg++, *frame.deltas);
-  kernel.setArg(arg++, frame.shape_stride);
   kernel.setArg(arg++, *frame.normal_derivatives);
-  kernel.setArg(arg++, frame.vertex_count);
   kernel.setArg(arg++, column_table_);
-  kernel.setArg(arg++, column_coefficients_);
-  kernel.setArg(arg++, entry_table_);
+  kernel.setArg(arg++, tile_table_);
   kernel.setArg(arg++, frame_buffer_);
   kernel.setArg(arg++, light_buffer_);
   kernel.setArg(arg++, params_buffer_);
@@ -478,7 +496,7 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
                                AlbedoGradient* albedo_gradient, int vertex_count) {
   const int columns = table.count();
   NormalEquations out(columns);
-  if (!frame.normal_derivatives || frame.normal_derivatives->size() < 3 * std::size_t(frame.vertex_count) * columns)
+  if (!frame.normal_derivatives || frame.normal_derivatives->size() < 6 * std::size_t(frame.vertex_count) * fl_column_stride(columns))
     throw Error(ErrorKind::kUsage, "the twin's linearisation needs the normal derivatives of its column table");
   const std::vector<float> params = term.parameters();
   const auto constants = frame_constants(frame.pose, frame.camera);
@@ -511,12 +529,8 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
         } else if (ckind == FL_COLUMN_LIGHT) {
           row[c] = d.d_light[m][index];
         } else {
-          float direction[3];
-          fl_geometric_direction(frame.deltas->data(), frame.shape_stride, v, w, table.columns[4 * c + 2],
-                                 table.coefficients[2 * c], table.columns[4 * c + 3], table.coefficients[2 * c + 1],
-                                 constants.data(), direction);
-          float turn[3];
-          fl_normal_direction(frame.normal_derivatives->data(), frame.vertex_count, c, v, w, turn);
+          float direction[3], turn[3];
+          fl_column_directions(frame.normal_derivatives->data(), columns, c, v, w, direction, turn);
           row[c] = double(g[0]) * direction[0] + double(g[1]) * direction[1] + double(g[2]) * direction[2] +
                    (double(h[0]) * turn[0] + double(h[1]) * turn[1] + double(h[2]) * turn[2]);
         }

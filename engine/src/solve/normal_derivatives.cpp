@@ -22,13 +22,16 @@ NormalDerivativesKernel::NormalDerivativesKernel(compute::Context& context, cons
                                             " vertices, not " + std::to_string(vertex_count))
         .kernel(kKernel);
   triangles_ = compute::upload(context, triangles, "the triangles");
+  triangles_host_ = triangles;
   offsets_ = compute::upload(context, adjacency.offsets, "the vertex→triangle offsets");
   incident_ = compute::upload(context, adjacency.triangles, "the vertex→triangle lists");
   cl_int status = CL_SUCCESS;
   frame_ = cl::Buffer(context.context(), CL_MEM_READ_ONLY, FL_FRAME_FLOATS * sizeof(float), nullptr, &status);
   compute::check(status, "allocating the frame constants", kKernel);
-  triangle_kernel_ = context_.kernel("normal_derivatives.cl", "triangle_normal_derivatives");
-  kernel_ = context_.kernel("normal_derivatives.cl", kKernel);
+  const std::string lanes = "-DFL_LANES=" + std::to_string(column_lanes(context.device()));
+  motion_kernel_ = context_.kernel("normal_derivatives.cl", "vertex_motions", lanes);
+  triangle_kernel_ = context_.kernel("normal_derivatives.cl", "triangle_normal_derivatives", lanes);
+  kernel_ = context_.kernel("normal_derivatives.cl", kKernel, lanes);
   set_vertices({});
 }
 
@@ -47,20 +50,27 @@ void NormalDerivativesKernel::set_vertices(const std::vector<int>& vertices) {
       triangle_list_.push_back(t);
     }
   }
+  std::vector<std::uint8_t> corner(std::max(vertex_count_, 1), 0);
+  for (int t : triangle_list_)
+    for (int k = 0; k < 3; ++k) corner[triangles_host_[3 * std::size_t(t) + k]] = 1;
+  corner_list_.clear();
+  for (int v = 0; v < vertex_count_; ++v)
+    if (corner[v]) corner_list_.push_back(v);
   vertices_list_ = vertices;
   vertices_ = compute::upload(context_, vertices_list_, "the differentiated vertices");
+  corner_list_buffer_ = compute::upload(context_, corner_list_, "the differentiated triangles' corners");
   triangle_list_buffer_ = compute::upload(context_, triangle_list_, "the differentiated triangles");
   slot_ = compute::upload(context_, slot, "the triangle slots");
 }
 
 void NormalDerivativesKernel::compute(const cl::Buffer& positions, const NormalsKernel& normals,
-                                      const cl::Buffer& deltas, int shape_stride, const ColumnTable& table,
+                                      const cl::Buffer& deltas, int shapes, const ColumnTable& table,
                                       const Pose& pose) {
   const cl::CommandQueue& queue = context_.queue();
   const int columns = table.count();
   // Only the listed vertices' rows of the geometric columns are written: the rows the samples read.
   compute::reserve(context_, derivatives_, derivatives_bytes_,
-                   sizeof(float) * 3 * std::size_t(std::max(vertex_count_, 1)) * std::max(columns, 1),
+                   sizeof(float) * 6 * std::size_t(std::max(vertex_count_, 1)) * fl_column_stride(std::max(columns, 1)),
                    "the normal derivatives", kKernel);
   compute::write(context_, column_table_, column_table_bytes_, table.columns, "the column table", kKernel);
   compute::write(context_, column_coefficients_, column_coefficients_bytes_, table.coefficients,
@@ -72,30 +82,38 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
   const int triangle_count = static_cast<int>(triangle_list_.size());
   last_kernel_ms_ = 0;
   if (list_count == 0 || columns == 0) return;
+  const int stride = fl_column_stride(columns);
   compute::reserve(context_, triangle_derivatives_, triangle_derivatives_bytes_,
-                   sizeof(float) * 3 * std::size_t(triangle_count) * columns, "the triangle normal derivatives",
+                   sizeof(float) * 3 * std::size_t(triangle_count) * stride, "the triangle normal derivatives",
                    "triangle_normal_derivatives");
-  int arg = 0;
-  triangle_kernel_.setArg(arg++, positions);
-  triangle_kernel_.setArg(arg++, triangles_);
-  triangle_kernel_.setArg(arg++, triangle_list_buffer_);
-  triangle_kernel_.setArg(arg++, triangle_count);
-  triangle_kernel_.setArg(arg++, deltas);
-  triangle_kernel_.setArg(arg++, shape_stride);
-  triangle_kernel_.setArg(arg++, column_table_);
-  triangle_kernel_.setArg(arg++, column_coefficients_);
-  triangle_kernel_.setArg(arg++, columns);
-  triangle_kernel_.setArg(arg++, frame_);
-  triangle_kernel_.setArg(arg++, triangle_derivatives_);
   const auto run = [&](cl::Kernel& kernel, int count, const char* name) {
-    const std::size_t items = (std::size_t(count) + 63) / 64 * 64;
     cl::Event event;
+    const std::size_t items = (std::size_t(count) + 63) / 64 * 64;
     compute::check(queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(items), cl::NDRange(64), nullptr,
                                               &event),
                    std::string("enqueueing ") + name, name);
     compute::check(event.wait(), std::string("running ") + name, name);
     last_kernel_ms_ += compute::elapsed_ms(event);
   };
+  int arg = 0;
+  motion_kernel_.setArg(arg++, corner_list_buffer_);
+  motion_kernel_.setArg(arg++, static_cast<int>(corner_list_.size()));
+  motion_kernel_.setArg(arg++, deltas);
+  motion_kernel_.setArg(arg++, shapes);
+  motion_kernel_.setArg(arg++, column_table_);
+  motion_kernel_.setArg(arg++, column_coefficients_);
+  motion_kernel_.setArg(arg++, columns);
+  motion_kernel_.setArg(arg++, frame_);
+  motion_kernel_.setArg(arg++, derivatives_);
+  run(motion_kernel_, static_cast<int>(corner_list_.size()), "vertex_motions");
+  arg = 0;
+  triangle_kernel_.setArg(arg++, positions);
+  triangle_kernel_.setArg(arg++, triangles_);
+  triangle_kernel_.setArg(arg++, triangle_list_buffer_);
+  triangle_kernel_.setArg(arg++, triangle_count);
+  triangle_kernel_.setArg(arg++, columns);
+  triangle_kernel_.setArg(arg++, derivatives_);
+  triangle_kernel_.setArg(arg++, triangle_derivatives_);
   run(triangle_kernel_, triangle_count, "triangle_normal_derivatives");
   arg = 0;
   kernel_.setArg(arg++, normals.normals());
@@ -103,11 +121,8 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
   kernel_.setArg(arg++, offsets_);
   kernel_.setArg(arg++, incident_);
   kernel_.setArg(arg++, slot_);
-  kernel_.setArg(arg++, triangle_count);
   kernel_.setArg(arg++, vertices_);
   kernel_.setArg(arg++, list_count);
-  kernel_.setArg(arg++, vertex_count_);
-  kernel_.setArg(arg++, column_table_);
   kernel_.setArg(arg++, columns);
   kernel_.setArg(arg++, triangle_derivatives_);
   kernel_.setArg(arg++, derivatives_);
@@ -117,10 +132,11 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
 std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
                                            const std::vector<std::int32_t>& triangles,
                                            const VertexTriangles& adjacency, const std::vector<int>& vertices,
-                                           const std::vector<float>& deltas, int shape_stride,
+                                           const std::vector<float>& deltas, int shapes,
                                            const ColumnTable& table, const Pose& pose) {
   const int vertex_count = static_cast<int>(adjacency.offsets.size()) - 1;
-  std::vector<float> out(3 * std::size_t(vertex_count) * table.count(), 0.0f);
+  const int stride = fl_column_stride(table.count());
+  std::vector<float> out(6 * std::size_t(vertex_count) * stride, 0.0f);
   const auto frame = frame_constants(pose, Intrinsics{});
   for (int column = 0; column < table.count(); ++column) {
     if (table.columns[4 * column] != FL_COLUMN_GEOMETRIC) continue;
@@ -133,7 +149,7 @@ std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
         float d[3][3];
         for (int k = 0; k < 3; ++k) {
           float delta[3];
-          fl_shape_delta(deltas.data(), shape_stride, corner[k], shape_a, coef_a, shape_b, coef_b, delta);
+          fl_shape_delta(deltas.data(), shapes, corner[k], shape_a, coef_a, shape_b, coef_b, delta);
           fl_rotate(frame.data(), delta, d[k]);
         }
         const float* p0 = &positions[3 * std::size_t(corner[0])];
@@ -145,7 +161,11 @@ std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
         for (int c = 0; c < 3; ++c) dsum[c] = dsum[c] + dface[c];
       }
       const float length = normals_normalise(sum, normal);
-      normals_normalise_derivative(normal, length, dsum, &out[(std::size_t(column) * vertex_count + v) * 3]);
+      float delta[3], entry[6];
+      fl_shape_delta(deltas.data(), shapes, v, shape_a, coef_a, shape_b, coef_b, delta);
+      fl_rotate(frame.data(), delta, entry);
+      normals_normalise_derivative(normal, length, dsum, entry + 3);
+      for (int c = 0; c < 6; ++c) out[fl_column_entry(v, c, column, stride)] = entry[c];
     }
   }
   return out;

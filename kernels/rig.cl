@@ -1,9 +1,12 @@
 /* Rig evaluation (DESIGN.md §5): X = N + Σ_k α_k ΔI_k + Σ_j w_j ΔE_j, then X_cam = R·X + t and its pixel.
    Twin: evaluate_rig_twin in engine/src/render/rig_eval.cpp, which sums in the same order.
 
-   Layout (set up by RigEvaluator): `neutral` and every shape of `deltas` hold vertex_count padded to a
-   multiple of 64 vertices, x y z per vertex, zero in the padding; shape s starts at s·shape_stride floats.
-   Shapes are the identity modes first, then the expressions, and `coefficients` follows the same order.
+   Layout (set up by RigEvaluator): `base` and every shape of `deltas` hold vertex_count padded to a multiple of
+   64 vertices, x y z per vertex, zero in the padding; shape s starts at s·shape_stride floats. Shapes are the
+   identity modes first, then the expressions. The kernels add to `base` the listed shapes (`shapes`, in
+   increasing index, with their `coefficients`): RigEvaluator lists the nonzero ones only, and starts from the
+   neutral plus the identity part, which it keeps while the identity stays (the same partial sum, so the same
+   bits as adding every shape to the neutral: a zero coefficient adds +0).
    pose = [R | t] row-major in s0..sb; camera = fx, fy, cx, cy, k1, k2 in s0..s5. */
 #pragma OPENCL FP_CONTRACT OFF
 
@@ -42,7 +45,7 @@ inline void rig_store_projection(const float* pose_rows, const float* intrinsics
 }
 
 /* One work-item per RIG_VERTICES_PER_ITEM consecutive vertices; rig_positions is padded like `neutral`. */
-__kernel void rig_evaluate(__global const float* neutral, __global const float* deltas,
+__kernel void rig_evaluate(__global const float* base, __global const float* deltas, __constant int* shapes,
                            __constant float* coefficients, int shape_count, int shape_stride,
                            int vertex_count, float16 pose, float8 camera,
                            __global float* rig_positions, __global float* camera_positions,
@@ -54,10 +57,10 @@ __kernel void rig_evaluate(__global const float* neutral, __global const float* 
   const size_t at = (size_t)item * RIG_VECTORS; /* in vectors of RIG_WIDTH floats */
   floatW x[RIG_VECTORS];
 #pragma unroll
-  for (int k = 0; k < RIG_VECTORS; ++k) x[k] = vloadW(at + k, neutral);
+  for (int k = 0; k < RIG_VECTORS; ++k) x[k] = vloadW(at + k, base);
   for (int s = 0; s < shape_count; ++s) {
     const float c = coefficients[s];
-    const __global float* shape = deltas + (size_t)s * shape_stride;
+    const __global float* shape = deltas + (size_t)shapes[s] * shape_stride;
 #pragma unroll
     for (int k = 0; k < RIG_VECTORS; ++k) x[k] = x[k] + c * vloadW(at + k, shape);
   }
@@ -78,18 +81,19 @@ __kernel void rig_evaluate(__global const float* neutral, __global const float* 
 
 /* One work-item per subset entry; outputs are in subset order. Same sums as rig_evaluate, so a vertex
    gets bit-identical positions either way. */
-__kernel void rig_evaluate_subset(__global const float* neutral, __global const float* deltas,
-                                  __constant float* coefficients, int shape_count, int shape_stride,
+__kernel void rig_evaluate_subset(__global const float* base, __global const float* deltas,
+                                  __constant int* shapes, __constant float* coefficients, int shape_count,
+                                  int shape_stride,
                                   __global const int* subset, int count, float16 pose, float8 camera,
                                   __global float* rig_positions, __global float* camera_positions,
                                   __global float* pixels) {
   const int i = get_global_id(0);
   if (i >= count) return;
   const size_t v = 3 * (size_t)subset[i];
-  float x[3] = {neutral[v], neutral[v + 1], neutral[v + 2]};
+  float x[3] = {base[v], base[v + 1], base[v + 2]};
   for (int s = 0; s < shape_count; ++s) {
     const float c = coefficients[s];
-    const __global float* shape = deltas + (size_t)s * shape_stride + v;
+    const __global float* shape = deltas + (size_t)shapes[s] * shape_stride + v;
     x[0] = x[0] + c * shape[0];
     x[1] = x[1] + c * shape[1];
     x[2] = x[2] + c * shape[2];

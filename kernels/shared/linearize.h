@@ -209,15 +209,16 @@ FL_FN void fl_normal_chain(FL_GLOBAL const float* normals, const int* vertices, 
   normals_normalise_derivative(n, FL_SQRT((m[0] * m[0] + m[1] * m[1]) + m[2] * m[2]), d_n, h);
 }
 
-/* kernels/normal_derivatives.cl's table: per vertex 6 runs of `fl_column_stride(columns)` floats, the x, y, z of
-   its camera-space motion R·(coef_a Δ_a + coef_b Δ_b) along each column, then the x, y, z of its normal's
-   derivative; 0 in the columns that are not geometric and in the padding. A run holds consecutive columns, so that
-   a block of FL_COLUMN_BLOCK of them is one vector load (a CPU's float8, a GPU's coalesced read across
-   work-items). */
+/* kernels/normal_derivatives.cl's table: per vertex and block of FL_COLUMN_BLOCK consecutive columns, 6 runs of
+   the block's columns: the x, y, z of the vertex's camera-space motion R·(coef_a Δ_a + coef_b Δ_b) along each
+   column, then the x, y, z of its normal's derivative; 0 in the columns that are not geometric and in the
+   padding up to fl_column_stride(columns). A run is one vector load (a CPU's float8, a GPU's coalesced read
+   across work-items), and what one vertex's block holds lies in 3 cache lines. */
 #define FL_COLUMN_BLOCK 8
 FL_FN int fl_column_stride(int columns) { return (columns + FL_COLUMN_BLOCK - 1) / FL_COLUMN_BLOCK * FL_COLUMN_BLOCK; }
 FL_FN long fl_column_entry(int vertex, int component, int column, int stride) {
-  return ((long)vertex * 6 + component) * stride + column;
+  const long block = (long)vertex * (stride / FL_COLUMN_BLOCK) + column / FL_COLUMN_BLOCK;
+  return (block * 6 + component) * FL_COLUMN_BLOCK + column % FL_COLUMN_BLOCK;
 }
 
 /* Σ_i w_i ∂X_i/∂θ and Σ_i w_i ∂n_i/∂θ of `column` at the sample, from that table. */

@@ -39,14 +39,14 @@ class NormalDerivativesKernel {
  private:
   compute::Context& context_;
   const VertexTriangles& adjacency_;
-  int vertex_count_ = 0, triangle_total_ = 0;
+  int vertex_count_ = 0;
   std::vector<std::int32_t> triangles_host_;
-  std::vector<int> vertices_list_, triangle_list_, corner_list_;  // corners: of the listed triangles
-  cl::Buffer triangles_, offsets_, incident_, vertices_, triangle_list_buffer_, corner_list_buffer_, slot_, column_table_,
-      column_coefficients_, frame_, triangle_derivatives_, derivatives_;
-  std::size_t derivatives_bytes_ = 0, triangle_derivatives_bytes_ = 0, column_table_bytes_ = 0,
+  std::vector<int> vertices_list_, corner_list_;  // corners: of the listed vertices' incident triangles
+  cl::Buffer triangles_, offsets_, incident_, vertices_, corner_list_buffer_, column_table_,
+      column_coefficients_, frame_, derivatives_;
+  std::size_t derivatives_bytes_ = 0, column_table_bytes_ = 0,
               column_coefficients_bytes_ = 0;
-  cl::Kernel motion_kernel_, triangle_kernel_, kernel_;
+  cl::Kernel motion_kernel_, kernel_;
   double last_kernel_ms_ = 0;
 };
 

@@ -60,6 +60,9 @@ class RigEvaluator {
 
  private:
   void reserve_outputs(int count);
+  // Runs the kernel from `base` (the neutral, or base_) over the listed shapes.
+  void run(const cl::Buffer& base, const std::vector<int>& shapes, const std::vector<float>& values,
+           const Pose& pose, const Intrinsics& camera, const std::vector<int>& subset);
 
   compute::Context& context_;
   int vertex_count_ = 0, expression_count_ = 0, identity_modes_ = 0;
@@ -67,7 +70,10 @@ class RigEvaluator {
   int output_capacity_ = 0;  // vertices the output buffers hold
   int subset_capacity_ = 0;
   RigKernelShape shape_;
-  cl::Buffer neutral_, deltas_, coefficients_, subset_;
+  cl::Buffer neutral_, deltas_, coefficients_, shapes_, subset_;
+  cl::Buffer base_;                   // the neutral plus the identity part at base_identity_
+  std::vector<float> base_identity_;
+  bool base_ready_ = false;
   cl::Buffer rig_positions_, camera_positions_, pixels_;
   cl::Kernel kernel_, subset_kernel_;
   int evaluated_count_ = 0;

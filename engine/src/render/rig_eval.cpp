@@ -116,6 +116,10 @@ RigEvaluator::RigEvaluator(compute::Context& context, const Rig& rig, int identi
   coefficients_ = cl::Buffer(cl_context, CL_MEM_READ_ONLY, std::max(shape_count, 1) * sizeof(float), nullptr,
                              &status);
   compute::check(status, "allocating the rig coefficients");
+  shapes_ = cl::Buffer(cl_context, CL_MEM_READ_ONLY, std::max(shape_count, 1) * sizeof(int), nullptr, &status);
+  compute::check(status, "allocating the rig's shape list");
+  base_ = cl::Buffer(cl_context, CL_MEM_READ_WRITE, shape_stride_ * sizeof(float), nullptr, &status);
+  compute::check(status, "allocating the rig's identity part");
   reserve_outputs(padded(vertex_count_));
 
   const std::string options = "-DRIG_VERTICES_PER_ITEM=" + std::to_string(per_item);
@@ -140,6 +144,35 @@ void RigEvaluator::evaluate(const RigCoefficients& coefficients, const Pose& pos
                             const std::vector<int>& subset) {
   const std::vector<float> stacked = stacked_coefficients(identity_modes_, expression_count_, coefficients);
   check_subset(subset, vertex_count_);
+  // The neutral plus the identity part is kept while the identity stays (a shot's tracking); only the nonzero
+  // shapes are added (kernels/rig.cl: the same bits as adding all).
+  const std::vector<float> identity(stacked.begin(), stacked.begin() + identity_modes_);
+  const auto nonzero = [&](int first, int end, std::vector<int>& shapes, std::vector<float>& values) {
+    shapes.clear();
+    values.clear();
+    for (int s = first; s < end; ++s)
+      if (stacked[s] != 0.0f) {
+        shapes.push_back(s);
+        values.push_back(stacked[s]);
+      }
+  };
+  std::vector<int> shapes;
+  std::vector<float> values;
+  last_kernel_ms_ = 0;
+  if (!base_ready_ || identity != base_identity_) {
+    nonzero(0, identity_modes_, shapes, values);
+    run(neutral_, shapes, values, pose, camera, {});
+    compute::check(context_.queue().enqueueCopyBuffer(rig_positions_, base_, 0, 0, sizeof(float) * shape_stride_),
+                   "keeping the rig's identity part", "rig_evaluate");
+    base_identity_ = identity;
+    base_ready_ = true;
+  }
+  nonzero(identity_modes_, identity_modes_ + expression_count_, shapes, values);
+  run(base_, shapes, values, pose, camera, subset);
+}
+
+void RigEvaluator::run(const cl::Buffer& base, const std::vector<int>& shapes, const std::vector<float>& values,
+                       const Pose& pose, const Intrinsics& camera, const std::vector<int>& subset) {
   const FloatCamera f = float_camera(pose, camera);
   cl_float16 pose_arg{};
   std::copy(f.pose, f.pose + 12, pose_arg.s);
@@ -147,11 +180,14 @@ void RigEvaluator::evaluate(const RigCoefficients& coefficients, const Pose& pos
   std::copy(f.intrinsics, f.intrinsics + 6, camera_arg.s);
 
   const cl::CommandQueue& queue = context_.queue();
-  if (!stacked.empty())
-    compute::check(queue.enqueueWriteBuffer(coefficients_, CL_TRUE, 0, stacked.size() * sizeof(float),
-                                            stacked.data()),
+  if (!shapes.empty()) {
+    compute::check(queue.enqueueWriteBuffer(shapes_, CL_TRUE, 0, shapes.size() * sizeof(int), shapes.data()),
+                   "writing the rig's shape list");
+    compute::check(queue.enqueueWriteBuffer(coefficients_, CL_TRUE, 0, values.size() * sizeof(float),
+                                            values.data()),
                    "writing the rig coefficients");
-  const int shape_count = static_cast<int>(stacked.size());
+  }
+  const int shape_count = static_cast<int>(shapes.size());
 
   const bool full = subset.empty();
   const int count = full ? vertex_count_ : static_cast<int>(subset.size());
@@ -160,8 +196,9 @@ void RigEvaluator::evaluate(const RigCoefficients& coefficients, const Pose& pos
   reserve_outputs(count);
 
   int arg = 0;
-  kernel.setArg(arg++, neutral_);
+  kernel.setArg(arg++, base);
   kernel.setArg(arg++, deltas_);
+  kernel.setArg(arg++, shapes_);
   kernel.setArg(arg++, coefficients_);
   kernel.setArg(arg++, shape_count);
   kernel.setArg(arg++, shape_stride_);
@@ -195,7 +232,7 @@ void RigEvaluator::evaluate(const RigCoefficients& coefficients, const Pose& pos
     compute::check(queue.enqueueNDRangeKernel(kernel, cl::NullRange, global, local, nullptr, &event),
                    "enqueueing the rig evaluation", name);
     compute::check(event.wait(), "running the rig evaluation", name);
-    last_kernel_ms_ = compute::elapsed_ms(event);
+    last_kernel_ms_ += compute::elapsed_ms(event);
   }
   evaluated_count_ = count;
 }

@@ -15,8 +15,7 @@ constexpr const char* kKernel = "vertex_normal_derivatives";
 
 NormalDerivativesKernel::NormalDerivativesKernel(compute::Context& context, const std::vector<std::int32_t>& triangles,
                                                  int vertex_count, const VertexTriangles& adjacency)
-    : context_(context), adjacency_(adjacency), vertex_count_(vertex_count),
-      triangle_total_(static_cast<int>(triangles.size() / 3)) {
+    : context_(context), adjacency_(adjacency), vertex_count_(vertex_count) {
   if (adjacency.offsets.size() != static_cast<std::size_t>(vertex_count) + 1)
     throw Error(ErrorKind::kValidation, "vertex→triangle rows for " + std::to_string(adjacency.offsets.size() - 1) +
                                             " vertices, not " + std::to_string(vertex_count))
@@ -30,37 +29,26 @@ NormalDerivativesKernel::NormalDerivativesKernel(compute::Context& context, cons
   compute::check(status, "allocating the frame constants", kKernel);
   const std::string lanes = "-DFL_LANES=" + std::to_string(column_lanes(context.device()));
   motion_kernel_ = context_.kernel("normal_derivatives.cl", "vertex_motions", lanes);
-  triangle_kernel_ = context_.kernel("normal_derivatives.cl", "triangle_normal_derivatives", lanes);
   kernel_ = context_.kernel("normal_derivatives.cl", kKernel, lanes);
   set_vertices({});
 }
 
 void NormalDerivativesKernel::set_vertices(const std::vector<int>& vertices) {
-  std::vector<std::int32_t> slot(std::max(triangle_total_, 1), -1);
-  triangle_list_.clear();
+  std::vector<std::uint8_t> corner(std::max(vertex_count_, 1), 0);
   for (int v : vertices) {
     if (v < 0 || v >= vertex_count_)
       throw Error(ErrorKind::kValidation, "vertex " + std::to_string(v) + " is not one of the " +
                                               std::to_string(vertex_count_))
           .kernel(kKernel);
-    for (int r = adjacency_.offsets[v]; r < adjacency_.offsets[v + 1]; ++r) {
-      const int t = adjacency_.triangles[r];
-      if (slot[t] >= 0) continue;
-      slot[t] = static_cast<std::int32_t>(triangle_list_.size());
-      triangle_list_.push_back(t);
-    }
+    for (int r = adjacency_.offsets[v]; r < adjacency_.offsets[v + 1]; ++r)
+      for (int k = 0; k < 3; ++k) corner[triangles_host_[3 * std::size_t(adjacency_.triangles[r]) + k]] = 1;
   }
-  std::vector<std::uint8_t> corner(std::max(vertex_count_, 1), 0);
-  for (int t : triangle_list_)
-    for (int k = 0; k < 3; ++k) corner[triangles_host_[3 * std::size_t(t) + k]] = 1;
   corner_list_.clear();
   for (int v = 0; v < vertex_count_; ++v)
     if (corner[v]) corner_list_.push_back(v);
   vertices_list_ = vertices;
   vertices_ = compute::upload(context_, vertices_list_, "the differentiated vertices");
   corner_list_buffer_ = compute::upload(context_, corner_list_, "the differentiated triangles' corners");
-  triangle_list_buffer_ = compute::upload(context_, triangle_list_, "the differentiated triangles");
-  slot_ = compute::upload(context_, slot, "the triangle slots");
 }
 
 void NormalDerivativesKernel::compute(const cl::Buffer& positions, const NormalsKernel& normals,
@@ -79,13 +67,8 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
   compute::check(queue.enqueueWriteBuffer(frame_, CL_TRUE, 0, sizeof(float) * constants.size(), constants.data()),
                  "writing the frame constants", kKernel);
   const int list_count = static_cast<int>(vertices_list_.size());
-  const int triangle_count = static_cast<int>(triangle_list_.size());
   last_kernel_ms_ = 0;
   if (list_count == 0 || columns == 0) return;
-  const int stride = fl_column_stride(columns);
-  compute::reserve(context_, triangle_derivatives_, triangle_derivatives_bytes_,
-                   sizeof(float) * 3 * std::size_t(triangle_count) * stride, "the triangle normal derivatives",
-                   "triangle_normal_derivatives");
   const auto run = [&](cl::Kernel& kernel, int count, const char* name) {
     cl::Event event;
     const std::size_t items = (std::size_t(count) + 63) / 64 * 64;
@@ -107,24 +90,15 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
   motion_kernel_.setArg(arg++, derivatives_);
   run(motion_kernel_, static_cast<int>(corner_list_.size()), "vertex_motions");
   arg = 0;
-  triangle_kernel_.setArg(arg++, positions);
-  triangle_kernel_.setArg(arg++, triangles_);
-  triangle_kernel_.setArg(arg++, triangle_list_buffer_);
-  triangle_kernel_.setArg(arg++, triangle_count);
-  triangle_kernel_.setArg(arg++, columns);
-  triangle_kernel_.setArg(arg++, derivatives_);
-  triangle_kernel_.setArg(arg++, triangle_derivatives_);
-  run(triangle_kernel_, triangle_count, "triangle_normal_derivatives");
-  arg = 0;
+  kernel_.setArg(arg++, positions);
+  kernel_.setArg(arg++, triangles_);
   kernel_.setArg(arg++, normals.normals());
   kernel_.setArg(arg++, normals.lengths());
   kernel_.setArg(arg++, offsets_);
   kernel_.setArg(arg++, incident_);
-  kernel_.setArg(arg++, slot_);
   kernel_.setArg(arg++, vertices_);
   kernel_.setArg(arg++, list_count);
   kernel_.setArg(arg++, columns);
-  kernel_.setArg(arg++, triangle_derivatives_);
   kernel_.setArg(arg++, derivatives_);
   run(kernel_, list_count, kKernel);
 }

@@ -61,6 +61,7 @@ struct FrameSlot {
   int pose = -1, weights = -1, light = -1;  // first column of each block, −1: frozen
   SurfaceSamples samples;
   PlateWindow window;
+  PixelRegion window_region;  // the window's, kept while the samples' region stays inside it
   double weight_scale = 1;
   long generation = -1;  // which draw of samples this is (the kernels reload a slot only when it changed)
   std::vector<LandmarkInitializer::PointModel> points;
@@ -298,7 +299,21 @@ struct ActorSolver::Impl {
       std::vector<float> occluders;
       if (in.occluders) occluders = occluders_at(f.frame, p.level);
       s.samples = device.draw_samples(p.camera, policy.max_samples, in.occluders ? &occluders : nullptr);
-      s.window = make_plate_window(plate_level(f.frame, p.level), device.sample_window(p.camera, 8));
+      const PixelRegion wanted = device.sample_window(p.camera, 8);
+      const PixelRegion& held = s.window_region;
+      if (wanted.pixel_count() <= 0 || wanted.x0 < held.x0 || wanted.y0 < held.y0 || wanted.x1 > held.x1 ||
+          wanted.y1 > held.y1) {
+        // Grown to a grid of kWindowGrid pixels, so that the next draws of this frame, whose region moves with
+        // the face by a few pixels, keep it rather than prefilter the plate again.
+        constexpr int kWindowGrid = 32;
+        PixelRegion grown;
+        grown.x0 = std::max(0, wanted.x0 / kWindowGrid * kWindowGrid);
+        grown.y0 = std::max(0, wanted.y0 / kWindowGrid * kWindowGrid);
+        grown.x1 = std::min(p.camera.width, (wanted.x1 + kWindowGrid - 1) / kWindowGrid * kWindowGrid);
+        grown.y1 = std::min(p.camera.height, (wanted.y1 + kWindowGrid - 1) / kWindowGrid * kWindowGrid);
+        s.window = make_plate_window(plate_level(f.frame, p.level), grown);
+        s.window_region = grown;
+      }
       s.weight_scale = 1000.0 / std::max(1, 3 * s.samples.count());
       s.generation = ++draws;
       if (in.landmarks && s.index < static_cast<int>(in.observations.size()))

@@ -2,7 +2,9 @@
 // the plate, so that a face that moves by a pixel between two linearisations keeps sampling the same pixels.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <set>
 #include <utility>
@@ -13,11 +15,11 @@
 namespace facelab {
 namespace {
 
-// The plate pixels (x, y) the samples sit on: each sample is a covered pixel's centre on the surface, so its
-// camera-space point projects to (x + ½, y + ½).
-std::set<std::pair<int, int>> sample_pixels(test::RenderedFrame& frame, const SurfaceSamples& samples) {
+// The plate positions the samples project to: each sample is a covered pixel's centre (x + ½, y + ½) on the
+// surface.
+std::vector<std::array<double, 2>> sample_positions(test::RenderedFrame& frame, const SurfaceSamples& samples) {
   const DeviceRig::HostCopies host = frame.device->read();
-  std::set<std::pair<int, int>> pixels;
+  std::vector<std::array<double, 2>> positions;
   for (int s = 0; s < samples.count(); ++s) {
     const float b1 = samples.barycentrics[2 * s], b2 = samples.barycentrics[2 * s + 1];
     const double w[3] = {1.0 - b1 - b2, b1, b2};
@@ -27,8 +29,16 @@ std::set<std::pair<int, int>> sample_pixels(test::RenderedFrame& frame, const Su
       for (int c = 0; c < 3; ++c) x[c] += w[k] * host.camera_positions[3 * v + c];
     }
     const auto uv = project(frame.camera, x);
-    pixels.insert({static_cast<int>(std::floor(uv[0])), static_cast<int>(std::floor(uv[1]))});
+    positions.push_back({uv[0], uv[1]});
   }
+  return positions;
+}
+
+// The plate pixels (x, y) they sit on.
+std::set<std::pair<int, int>> sample_pixels(test::RenderedFrame& frame, const SurfaceSamples& samples) {
+  std::set<std::pair<int, int>> pixels;
+  for (const auto& uv : sample_positions(frame, samples))
+    pixels.insert({static_cast<int>(std::floor(uv[0])), static_cast<int>(std::floor(uv[1]))});
   return pixels;
 }
 
@@ -53,6 +63,26 @@ TEST(DeviceRigSamples, GridIsAnchoredToThePlateSoAMovedFaceKeepsItsPixels) {
   const std::set<std::pair<int, int>> moved = sample_pixels(frame, frame.device->draw_samples(frame.camera, 500));
   ASSERT_GT(moved.size(), 300u);
   EXPECT_EQ(common_stride(moved) % stride, 0) << "the moved face samples another grid";
+}
+
+// With few samples for a large face, the covered pixels are counted on a probe grid and only the sample grid is
+// rasterised, through a camera whose pixel centres are the grid's: the samples still sit at their pixels' centres
+// and their count is about the budget.
+TEST(DeviceRigSamples, ASparseGridIsRasterisedAtItsOwnPixelCentres) {
+  test::RenderedFrame frame;
+  frame.evaluate(frame.truth);
+  const int budget = 200;
+  const SurfaceSamples samples = frame.device->draw_samples(frame.camera, budget);
+  const PixelRegion region = frame.device->sample_window(frame.camera, 1);
+  ASSERT_GE(region.pixel_count(), 16 * budget) << "the face is too small for the probe grid";
+  EXPECT_GT(samples.count(), budget / 4);
+  EXPECT_LE(samples.count(), budget + budget / 10);
+  double worst = 0;
+  for (const auto& uv : sample_positions(frame, samples))
+    for (int c = 0; c < 2; ++c) worst = std::max(worst, std::fabs(uv[c] - (std::floor(uv[c]) + 0.5)));
+  std::printf("%d samples for a budget of %d, farthest %.4f px from its pixel's centre\n", samples.count(), budget,
+              worst);
+  EXPECT_LT(worst, 0.05);
 }
 
 }  // namespace

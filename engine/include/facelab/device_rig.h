@@ -60,10 +60,17 @@ class DeviceRig {
   const Rig& rig() const { return rig_; }
   int identity_modes() const { return evaluator_.identity_modes(); }
   const cl::Buffer& triangle_buffer() const { return triangles_; }
-  const VisibilityBuffer& last_visibility() const { return visibility_; }
   double last_render_ms() const { return render_ms_; }
 
  private:
+  // A visibility buffer on the plate pixels (x0 + i·stride, y0 + j·stride), entry (i, j) at j·columns + i.
+  struct Grid {
+    int stride = 1, x0 = 0, y0 = 0, columns = 0, rows = 0;
+    VisibilityBuffer visibility;
+  };
+  // Rasterises the last evaluation at the grid of `stride` over `region` (plate pixels).
+  Grid rasterise_grid(const Intrinsics& camera, const PixelRegion& region, int stride);
+
   compute::Context& context_;
   const Rig& rig_;
   RigEvaluator evaluator_;
@@ -77,7 +84,6 @@ class DeviceRig {
   cl::Buffer triangles_, opaque_ids_, albedo_buffer_, deltas_;
   int shape_count_ = 0;
   std::vector<float> albedo_;
-  VisibilityBuffer visibility_;
   const std::vector<float>& host_deltas() const;  // vertex_major_deltas(), as on the device, made on first use
   mutable std::vector<float> host_deltas_;
   mutable std::vector<float> pixels_;

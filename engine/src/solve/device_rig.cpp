@@ -81,38 +81,78 @@ PixelRegion DeviceRig::sample_window(const Intrinsics& camera, int margin) const
   return bounding_region(pixels_, sample_vertices_, camera.width, camera.height, margin);
 }
 
+namespace {
+
+// The plate pixels (x0 + i·stride, y0 + j·stride) as the pixels (i, j) of a camera: the same pinhole scaled by
+// 1/stride about the grid's first pixel centre, so that its pixel centres are the grid's.
+Intrinsics grid_camera(const Intrinsics& camera, int x0, int y0, int stride, int columns, int rows) {
+  Intrinsics grid = camera;
+  grid.fx = camera.fx / stride;
+  grid.fy = camera.fy / stride;
+  grid.cx = (camera.cx - x0 - 0.5) / stride + 0.5;
+  grid.cy = (camera.cy - y0 - 0.5) / stride + 0.5;
+  grid.width = columns;
+  grid.height = rows;
+  return grid;
+}
+
+// The first pixel at or after `from` on the grid of `stride`: the grid is anchored to the plate's pixels, not to
+// the region, so that a region that moves by a pixel between two linearisations keeps sampling the same pixels
+// and their costs stay comparable.
+int first_on_grid(int from, int stride) { return (from + stride - 1) / stride * stride; }
+
+}  // namespace
+
+DeviceRig::Grid DeviceRig::rasterise_grid(const Intrinsics& camera, const PixelRegion& region, int stride) {
+  Grid grid;
+  grid.stride = stride;
+  grid.x0 = first_on_grid(region.x0, stride);
+  grid.y0 = first_on_grid(region.y0, stride);
+  grid.columns = std::max(0, (region.x1 - grid.x0 + stride - 1) / stride);
+  grid.rows = std::max(0, (region.y1 - grid.y0 + stride - 1) / stride);
+  if (grid.columns == 0 || grid.rows == 0) return grid;
+  const Intrinsics at = stride == 1 ? camera : grid_camera(camera, grid.x0, grid.y0, stride, grid.columns, grid.rows);
+  const PixelRegion covered = stride == 1 ? region : PixelRegion{0, 0, grid.columns, grid.rows};
+  rasteriser_.rasterise(evaluator_.camera_positions(), triangles_, opaque_ids_, static_cast<int>(opaque_.size()),
+                        at, covered);
+  grid.visibility = rasteriser_.read();
+  return grid;
+}
+
 SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples,
                                        const std::vector<float>* occluder_depth) {
   SurfaceSamples samples;
   const PixelRegion region = sample_window(camera, 1);
   if (region.pixel_count() <= 0) return samples;
-  rasteriser_.rasterise(evaluator_.camera_positions(), triangles_, opaque_ids_, static_cast<int>(opaque_.size()),
-                        camera, region);
-  visibility_ = rasteriser_.read();
   if (occluder_depth && occluder_depth->size() != std::size_t(camera.width) * camera.height)
     throw Error(ErrorKind::kUsage, "the occluder depth is not " + std::to_string(camera.width) + "×" +
                                        std::to_string(camera.height));
+  // The sample grid's stride takes at most max_samples of the covered pixels. Where the region holds many
+  // times that, the covered pixels are counted on a probe grid of at least 4·max_samples points, and only the
+  // sample grid is rasterised (a 1080p face: a ninth and a 36th of the pixels), not every pixel.
+  const int probe = std::max(1, static_cast<int>(std::sqrt(double(region.pixel_count()) / max_samples) / 2));
+  Grid grid = rasterise_grid(camera, region, probe);
   long covered = 0;
-  for (std::int32_t t : visibility_.triangle) covered += t >= 0 && sampleable_[t];
-  const int stride = covered <= max_samples ? 1 : static_cast<int>(std::ceil(std::sqrt(double(covered) / max_samples)));
-  // The grid is anchored to the plate's pixels, not to the region: a region that moves by a pixel between two
-  // linearisations keeps sampling the same pixels, so their costs stay comparable.
-  const auto first_on_grid = [stride](int from) { return (from + stride - 1) / stride * stride; };
+  for (std::int32_t t : grid.visibility.triangle) covered += t >= 0 && sampleable_[t];
+  const double estimate = double(covered) * probe * probe;
+  const int stride = estimate <= max_samples ? 1 : static_cast<int>(std::ceil(std::sqrt(estimate / max_samples)));
+  if (stride % probe != 0) grid = rasterise_grid(camera, region, stride);
   // The grid is walked in blocks of kBlock × kBlock points, so that consecutive samples (a chunk of the
   // linearisation's work-group) lie on one patch of the face and share its vertices' rows in cache.
   constexpr int kBlock = 4;
-  const int x0 = first_on_grid(region.x0), y0 = first_on_grid(region.y0), step = kBlock * stride;
+  const int x0 = first_on_grid(region.x0, stride), y0 = first_on_grid(region.y0, stride), step = kBlock * stride;
   for (int by = y0; by < region.y1; by += step)
     for (int bx = x0; bx < region.x1; bx += step)
       for (int y = by; y < std::min(by + step, region.y1); y += stride)
         for (int x = bx; x < std::min(bx + step, region.x1); x += stride) {
-          const long i = long(y - region.y0) * region.width() + (x - region.x0);
-          const std::int32_t t = visibility_.triangle[i];
+          const long i = long((y - grid.y0) / grid.stride) * grid.columns + (x - grid.x0) / grid.stride;
+          const std::int32_t t = grid.visibility.triangle[i];
           if (t < 0 || !sampleable_[t]) continue;
-          if (occluder_depth && (*occluder_depth)[std::size_t(y) * camera.width + x] < visibility_.depth[i]) continue;
+          if (occluder_depth && (*occluder_depth)[std::size_t(y) * camera.width + x] < grid.visibility.depth[i])
+            continue;
           samples.triangles.push_back(t);
-          samples.barycentrics.push_back(visibility_.barycentrics[2 * i]);
-          samples.barycentrics.push_back(visibility_.barycentrics[2 * i + 1]);
+          samples.barycentrics.push_back(grid.visibility.barycentrics[2 * i]);
+          samples.barycentrics.push_back(grid.visibility.barycentrics[2 * i + 1]);
         }
   // The linearisation differentiates the normals of these samples' vertices only.
   normal_derivatives_->set_vertices(samples.vertices(rig_.triangles, rig_.vertex_count));

@@ -974,11 +974,12 @@ std::vector<StageReport> ActorSolver::run(ActorState& state, const std::function
       tracking.cost_before += r.cost_before;
       tracking.cost_after += r.cost_after;
     } catch (const Error& e) {
-      f.status = FrameStatus::kFailed;
-      f.reason = e.what();
-      log::warning("solve: frame ", f.frame, " failed: ", e.what());
+      state.frames[i].status = FrameStatus::kFailed;
+      state.frames[i].reason = e.what();
+      log::warning("solve: frame ", state.frames[i].frame, " failed: ", e.what());
     }
-    f.tracked = true;
+    // Not through `f`: an accepted LM step swaps in the trial's frames, so `f` no longer refers to this frame.
+    state.frames[i].tracked = true;
     previous = i;
     ++done;
     if (progress) progress(done, total);

@@ -102,7 +102,8 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
     __global const int* sample_triangles, __global const float* sample_barycentrics, int sample_count,
     int samples_per_group, __global const int* triangles, __global const float* camera_positions,
     __global const float* normals, __global const float* albedo, __global const float* column_derivatives,
-    __global const int* column_table, __global const int* tile_table, __constant float* frame_constants,
+    __global const int* column_table, __global const int* geometric_blocks, __global const int* tile_table,
+    __constant float* frame_constants,
     __constant float* light_coefficients, __constant float* params, __global const float* plate, int4 plate_window,
     int robust_kind, float robust_scale, float term_weight, __global float* partial_hessian,
     __global float* partial_gradient, __global float* partial_cost, __global float* sample_albedo) {
@@ -166,10 +167,12 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 
-    /* The geometric part of every column, FL_LANES columns at a time: 0 where a column is not geometric. */
+    /* The geometric part of every column, FL_LANES columns at a time: 0 where a column is not geometric; a block
+       of columns without a geometric one is left to the next pass. */
     for (int item = lid; item < FL_CHUNK * FL_BLOCKS; item += FL_GROUP_SIZE) {
       const int sc = item / FL_BLOCKS;
       const int column0 = (item - sc * FL_BLOCKS) * FL_LANES;
+      if (!geometric_blocks[column0 / FL_COLUMN_BLOCK]) continue; /* all its columns are the next pass's */
       const int v[3] = {vertices[sc][0], vertices[sc][1], vertices[sc][2]};
       const float w[3] = {barycentric[sc][0], barycentric[sc][1], barycentric[sc][2]};
       fl_lanes direction[6];

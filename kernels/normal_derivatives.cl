@@ -10,7 +10,8 @@
    on the column (the corners, their positions, the normal) is the same across the lanes.
    Output: shared/linearize.h's column table (fl_column_entry), 0 in the columns that are not geometric; its
    motion runs are written for the corners, its normal runs for the listed vertices (the rows the samples
-   read). kernels/linearize.cl chains it into the rows (fl_column_directions). Twin:
+   read), in the blocks of columns that hold a geometric one (ColumnTable::geometric_blocks; the others are
+   never read). kernels/linearize.cl chains it into the rows (fl_column_directions). Twin:
    normal_derivatives_twin, in the same order. */
 #pragma OPENCL FP_CONTRACT OFF
 
@@ -22,7 +23,8 @@ NORMALS_DEFINE_DERIVATIVES(_lanes, fl_lanes)
 
 __kernel void vertex_motions(__global const int* corner_list, int corner_count, __global const float* deltas,
                              int shapes, __global const int* column_table, __global const float* column_coefficients,
-                             int columns, __constant float* frame_constants, __global float* table) {
+                             __global const int* geometric_blocks, int columns, __constant float* frame_constants,
+                             __global float* table) {
   const int item = get_global_id(0);
   if (item >= corner_count) return;
   float frame[FL_FRAME_POSE + 12]; /* fl_rotate reads the pose rows only */
@@ -30,6 +32,7 @@ __kernel void vertex_motions(__global const int* corner_list, int corner_count, 
   const int v = corner_list[item];
   const int stride = fl_column_stride(columns);
   for (int column = 0; column < stride; ++column) {
+    if (!geometric_blocks[column / FL_COLUMN_BLOCK]) continue;
     float motion[3] = {0.0f, 0.0f, 0.0f};
     if (column < columns && column_table[4 * column] == FL_COLUMN_GEOMETRIC) {
       float delta[3];
@@ -47,8 +50,8 @@ __kernel void vertex_motions(__global const int* corner_list, int corner_count, 
 __kernel void vertex_normal_derivatives(__global const float* positions, __global const int* triangles,
                                         __global const float* normals, __global const float* lengths,
                                         __global const int* offsets, __global const int* incident,
-                                        __global const int* vertex_list, int list_count, int columns,
-                                        __global float* table) {
+                                        __global const int* vertex_list, int list_count,
+                                        __global const int* geometric_blocks, int columns, __global float* table) {
   const int item = get_global_id(0);
   if (item >= list_count) return;
   const int v = vertex_list[item];
@@ -56,6 +59,7 @@ __kernel void vertex_normal_derivatives(__global const float* positions, __globa
   const float length = lengths[v];
   const float normal[3] = {normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]};
   for (int column = 0; column < stride; column += FL_LANES) {
+    if (!geometric_blocks[column / FL_COLUMN_BLOCK]) continue;
     fl_lanes dsum[3] = {0.0f, 0.0f, 0.0f}, dn[3];
     for (int r = offsets[v]; r < offsets[v + 1]; ++r) {
       const int t = incident[r];

@@ -45,6 +45,9 @@ struct ColumnTable {
   static ColumnTable build(const FrameColumns& layout, const WeightCoupling& coupling,
                            const std::vector<double>& weight_parameters);
   int count() const { return static_cast<int>(columns.size() / 4); }
+  // Per block of FL_COLUMN_BLOCK columns (shared/linearize.h), 1 where it holds a geometric column: the kernels
+  // skip the others' motions, normal derivatives and geometric row fill (a tracked frame's light block).
+  std::vector<std::int32_t> geometric_blocks() const;
 };
 
 // Surface samples frozen for one linearisation: a triangle id and the visibility buffer's (b1, b2) each.
@@ -165,10 +168,10 @@ class DeviceTermKernel {
   std::map<int, std::vector<std::int32_t>> entry_tables_, tile_tables_;
   cl::Kernel cost_kernel_, gather_kernel_;
   cl::Buffer sample_triangles_, sample_barycentrics_, sample_albedo_, plate_, params_buffer_, frame_buffer_,
-      light_buffer_, column_table_, tile_table_, partial_hessian_, partial_gradient_,
+      light_buffer_, column_table_, geometric_blocks_, tile_table_, partial_hessian_, partial_gradient_,
       partial_cost_, gather_offsets_, gather_entries_, vertex_albedo_;
   std::size_t sample_triangles_bytes_ = 0, sample_barycentrics_bytes_ = 0, sample_albedo_bytes_ = 0,
-              plate_bytes_ = 0, column_table_bytes_ = 0, tile_table_bytes_ = 0,
+              plate_bytes_ = 0, column_table_bytes_ = 0, geometric_blocks_bytes_ = 0, tile_table_bytes_ = 0,
               partial_hessian_bytes_ = 0, partial_gradient_bytes_ = 0, partial_cost_bytes_ = 0,
               gather_offsets_bytes_ = 0, gather_entries_bytes_ = 0, vertex_albedo_bytes_ = 0;
   SurfaceSamples samples_;

@@ -43,9 +43,9 @@ class NormalDerivativesKernel {
   std::vector<std::int32_t> triangles_host_;
   std::vector<int> vertices_list_, corner_list_;  // corners: of the listed vertices' incident triangles
   cl::Buffer triangles_, offsets_, incident_, vertices_, corner_list_buffer_, column_table_,
-      column_coefficients_, frame_, derivatives_;
-  std::size_t derivatives_bytes_ = 0, column_table_bytes_ = 0,
-              column_coefficients_bytes_ = 0;
+      column_coefficients_, geometric_blocks_, frame_, derivatives_;
+  std::size_t derivatives_bytes_ = 0, column_table_bytes_ = 0, column_coefficients_bytes_ = 0,
+              geometric_blocks_bytes_ = 0;
   cl::Kernel motion_kernel_, kernel_;
   double last_kernel_ms_ = 0;
 };

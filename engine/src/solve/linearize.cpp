@@ -150,6 +150,13 @@ std::vector<double> WeightCoupling::parameters(const std::vector<double>& weight
   return p;
 }
 
+std::vector<std::int32_t> ColumnTable::geometric_blocks() const {
+  std::vector<std::int32_t> blocks(std::max(1, fl_column_stride(count()) / FL_COLUMN_BLOCK), 0);
+  for (int c = 0; c < count(); ++c)
+    if (columns[4 * c] == FL_COLUMN_GEOMETRIC) blocks[c / FL_COLUMN_BLOCK] = 1;
+  return blocks;
+}
+
 ColumnTable ColumnTable::build(const FrameColumns& layout, const WeightCoupling& coupling,
                                const std::vector<double>& weight_parameters) {
   ColumnTable t;
@@ -331,6 +338,8 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   compute::check(queue.enqueueWriteBuffer(light_buffer_, CL_TRUE, 0, sizeof(ShLight), frame.light.data()),
                  "writing the light", "linearize");
   compute::write(context_, column_table_, column_table_bytes_, table.columns, "the column table", kProgram);
+  compute::write(context_, geometric_blocks_, geometric_blocks_bytes_, table.geometric_blocks(),
+                 "the geometric column blocks", kProgram);
   compute::write(context_, tile_table_, tile_table_bytes_, tile_tables_.at(columns), "the tile table", kProgram);
   compute::reserve(context_, partial_hessian_, partial_hessian_bytes_, sizeof(float) * entries * groups,
                    "the JᵀWJ partials", "linearize");
@@ -351,6 +360,7 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   kernel.setArg(arg++, *frame.albedo);
   kernel.setArg(arg++, *frame.normal_derivatives);
   kernel.setArg(arg++, column_table_);
+  kernel.setArg(arg++, geometric_blocks_);
   kernel.setArg(arg++, tile_table_);
   kernel.setArg(arg++, frame_buffer_);
   kernel.setArg(arg++, light_buffer_);

@@ -63,6 +63,8 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
   compute::write(context_, column_table_, column_table_bytes_, table.columns, "the column table", kKernel);
   compute::write(context_, column_coefficients_, column_coefficients_bytes_, table.coefficients,
                  "the column coefficients", kKernel);
+  compute::write(context_, geometric_blocks_, geometric_blocks_bytes_, table.geometric_blocks(),
+                 "the geometric column blocks", kKernel);
   const auto constants = frame_constants(pose, Intrinsics{});
   compute::check(queue.enqueueWriteBuffer(frame_, CL_TRUE, 0, sizeof(float) * constants.size(), constants.data()),
                  "writing the frame constants", kKernel);
@@ -85,6 +87,7 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
   motion_kernel_.setArg(arg++, shapes);
   motion_kernel_.setArg(arg++, column_table_);
   motion_kernel_.setArg(arg++, column_coefficients_);
+  motion_kernel_.setArg(arg++, geometric_blocks_);
   motion_kernel_.setArg(arg++, columns);
   motion_kernel_.setArg(arg++, frame_);
   motion_kernel_.setArg(arg++, derivatives_);
@@ -98,6 +101,7 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
   kernel_.setArg(arg++, incident_);
   kernel_.setArg(arg++, vertices_);
   kernel_.setArg(arg++, list_count);
+  kernel_.setArg(arg++, geometric_blocks_);
   kernel_.setArg(arg++, columns);
   kernel_.setArg(arg++, derivatives_);
   run(kernel_, list_count, kKernel);

@@ -120,6 +120,32 @@ TEST(RigEvaluator, MissingTrailingCoefficientsAreZero) {
   EXPECT_EQ(shorter.rig_positions, evaluator.read().rig_positions);
 }
 
+// The evaluator keeps the neutral plus the identity part between evaluations: a new identity must replace it.
+TEST(RigEvaluator, AChangedIdentityReplacesTheKeptIdentityPart) {
+  compute::Context context;
+  const Rig rig = small_rig();
+  RigEvaluator evaluator(context, rig, 4);
+  evaluator.evaluate(coefficients(), pose(), camera());
+  const RigCoefficients other{{0.25f, 0.75f, 1.0f}, {-0.5f, 0.0f, 1.5f, 0.25f}};
+  evaluator.evaluate(other, pose(), camera());
+  const auto diff = compare(evaluator.read(), evaluate_rig_twin(rig, 4, other, pose(), camera()));
+  EXPECT_TRUE(diff.within_tolerance()) << diff;
+}
+
+// Kept identity part or not, zero coefficients skipped or not: a vertex gets the same bits.
+TEST(RigEvaluator, AnEvaluationAfterAnotherGivesTheSameBitsAsAFreshOne) {
+  compute::Context context;
+  const Rig rig = small_rig();
+  RigEvaluator used(context, rig, 4), fresh(context, rig, 4);
+  const RigCoefficients c{{0.0f, 0.75f, 0.0f}, {0.5f, 0.0f, 2.0f, 0.0f}};
+  used.evaluate(coefficients(), pose(), camera());
+  used.evaluate({{1.0f, 0.0f, 0.5f}, c.identity}, pose(), camera());
+  used.evaluate(c, pose(), camera());
+  fresh.evaluate(c, pose(), camera());
+  EXPECT_EQ(used.read().rig_positions, fresh.read().rig_positions);
+  EXPECT_EQ(used.read().camera_positions, fresh.read().camera_positions);
+}
+
 TEST(RigEvaluator, ReportsTheKernelTime) {
   compute::Context context;
   const Rig rig = small_rig();

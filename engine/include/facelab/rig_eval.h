@@ -50,10 +50,6 @@ class RigEvaluator {
   const cl::Buffer& camera_positions() const { return camera_positions_; }
   const cl::Buffer& pixels() const { return pixels_; }
   int evaluated_count() const { return evaluated_count_; }
-  // The shapes on the device, for the solver's Jacobians: identity modes first, then the expressions, each
-  // shape_stride() floats (x y z per vertex, padded), the layout kernels/rig.cl documents.
-  const cl::Buffer& deltas() const { return deltas_; }
-  int shape_stride() const { return shape_stride_; }
   int identity_modes() const { return identity_modes_; }
   double last_kernel_ms() const { return last_kernel_ms_; }  // from the event's profiling info
   const RigKernelShape& shape() const { return shape_; }     // with the defaults filled in
@@ -79,6 +75,10 @@ class RigEvaluator {
   int evaluated_count_ = 0;
   double last_kernel_ms_ = 0;
 };
+
+// Shape s of the evaluator's order (the first `identity_modes` identity modes, then the expressions): its
+// 3·vertex_count deltas in the rig.
+const float* stacked_shape(const Rig& rig, int identity_modes, int s);
 
 // The twin: plain single-threaded C++ with the kernel's float arithmetic in the same order.
 RigEvaluation evaluate_rig_twin(const Rig& rig, int identity_modes, const RigCoefficients& coefficients,

@@ -78,6 +78,12 @@ int default_vertices_per_item(const compute::DeviceInfo& device) {
 
 }  // namespace
 
+const float* stacked_shape(const Rig& rig, int identity_modes, int s) {
+  const std::size_t values = 3 * std::size_t(rig.vertex_count);
+  return s < identity_modes ? rig.identity_deltas.data() + s * values
+                            : rig.expression_deltas.data() + (s - identity_modes) * values;
+}
+
 RigEvaluator::RigEvaluator(compute::Context& context, const Rig& rig, int identity_modes, RigKernelShape shape)
     : context_(context),
       vertex_count_(rig.vertex_count),
@@ -100,8 +106,7 @@ RigEvaluator::RigEvaluator(compute::Context& context, const Rig& rig, int identi
   std::copy(rig.neutral.begin(), rig.neutral.end(), neutral.begin());
   std::vector<float> deltas(static_cast<std::size_t>(std::max(shape_count, 1)) * shape_stride_, 0.0f);
   for (int s = 0; s < shape_count; ++s) {
-    const float* source = s < identity_modes_ ? rig.identity_deltas.data() + s * values
-                                              : rig.expression_deltas.data() + (s - identity_modes_) * values;
+    const float* source = stacked_shape(rig, identity_modes_, s);
     std::copy(source, source + values, deltas.begin() + static_cast<std::size_t>(s) * shape_stride_);
   }
 
@@ -276,9 +281,7 @@ RigEvaluation evaluate_rig_twin(const Rig& rig, int identity_modes, const RigCoe
   // Shape by shape, each sum in the kernel's order: neutral, identity modes, expressions.
   for (std::size_t s = 0; s < stacked.size(); ++s) {
     const float c = stacked[s];
-    const float* delta = s < static_cast<std::size_t>(identity_modes)
-                             ? rig.identity_deltas.data() + s * values
-                             : rig.expression_deltas.data() + (s - identity_modes) * values;
+    const float* delta = stacked_shape(rig, identity_modes, static_cast<int>(s));
     if (full) {
       for (std::size_t j = 0; j < values; ++j) x[j] = x[j] + c * delta[j];
     } else {

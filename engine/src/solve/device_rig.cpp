@@ -11,11 +11,9 @@ namespace facelab {
 
 std::vector<float> vertex_major_deltas(const Rig& rig, int identity_modes) {
   const int shapes = identity_modes + rig.expression_count();
-  const std::size_t values = 3 * std::size_t(rig.vertex_count);
   std::vector<float> deltas(std::max<std::size_t>(3 * std::size_t(shapes) * rig.vertex_count, 1), 0.0f);
   for (int s = 0; s < shapes; ++s) {
-    const float* source = s < identity_modes ? rig.identity_deltas.data() + s * values
-                                             : rig.expression_deltas.data() + (s - identity_modes) * values;
+    const float* source = stacked_shape(rig, identity_modes, s);
     for (int v = 0; v < rig.vertex_count; ++v)
       for (int c = 0; c < 3; ++c) deltas[(std::size_t(v) * shapes + s) * 3 + c] = source[3 * std::size_t(v) + c];
   }

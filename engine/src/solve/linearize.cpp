@@ -506,7 +506,8 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
                                AlbedoGradient* albedo_gradient, int vertex_count) {
   const int columns = table.count();
   NormalEquations out(columns);
-  if (!frame.normal_derivatives || frame.normal_derivatives->size() < 6 * std::size_t(frame.vertex_count) * fl_column_stride(columns))
+  if (!frame.normal_derivatives ||
+      frame.normal_derivatives->size() < 6 * std::size_t(frame.vertex_count) * fl_column_stride(columns))
     throw Error(ErrorKind::kUsage, "the twin's linearisation needs the normal derivatives of its column table");
   const std::vector<float> params = term.parameters();
   const auto constants = frame_constants(frame.pose, frame.camera);

@@ -46,4 +46,16 @@ TEST(ReadFile, MissingFileIsAnIoErrorNamingThePath) {
   }
 }
 
+TEST(ReadFile, AFolderIsAnIoErrorNamingThePath) {
+  const fs::path dir = test::scratch_dir();
+  try {
+    read_text_file(dir);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kIo);
+    EXPECT_EQ(e.file_path(), dir.string());
+    EXPECT_NE(std::string(e.what()).find("folder"), std::string::npos);
+  }
+}
+
 }  // namespace facelab

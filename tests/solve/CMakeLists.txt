@@ -47,3 +47,5 @@ facelab_add_test(test_solve_device_rig_samples_ict SOURCES test_device_rig_sampl
   LIBS facelab_solve facelab_render LABELS rig)
 
 facelab_add_test(test_solve_policy SOURCES test_policy.cpp LIBS facelab_solve LABELS unit)
+
+facelab_add_test(test_solve_damped_step SOURCES test_damped_step.cpp LIBS facelab_solve LABELS unit)

@@ -21,8 +21,13 @@ Container read_whole(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(ErrorKind::kIo, std::string("cannot open for reading: ") + std::strerror(errno))
       .file(path.string());
+  // A folder opens as a stream on Linux, and its size then reads as −1.
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw Error(ErrorKind::kIo, "is a folder, not a file").file(path.string());
   in.seekg(0, std::ios::end);
-  const auto size = static_cast<std::size_t>(in.tellg());
+  const std::streamoff end = in.tellg();
+  if (end < 0) throw Error(ErrorKind::kIo, "cannot tell the file's size").file(path.string());
+  const auto size = static_cast<std::size_t>(end);
   in.seekg(0);
   Container data(size, 0);
   if (size && !in.read(reinterpret_cast<char*>(data.data()), static_cast<std::streamsize>(size)))

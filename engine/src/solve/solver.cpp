@@ -1,4 +1,3 @@
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -8,6 +7,7 @@
 #include <map>
 #include <unordered_map>
 
+#include "facelab/damped_step.h"
 #include "facelab/device_rig.h"
 #include "facelab/error.h"
 #include "facelab/gradient_check.h"
@@ -654,32 +654,16 @@ struct ActorSolver::Impl {
       if (policy.check_gradients && it == 0) gradient_checks(p, state, report);
       const std::vector<double> x = gather(p, state);
       auto start = Clock::now();
-      // Free columns: not held at a bound by a gradient that pushes outward.
-      std::vector<int> free;
-      for (int c = 0; c < p.columns; ++c) {
-        const bool at_lo = x[c] <= lo[c] + 1e-12 && lin.gradient[c] > 0;
-        const bool at_hi = x[c] >= hi[c] - 1e-12 && lin.gradient[c] < 0;
-        if (!at_lo && !at_hi) free.push_back(c);
-      }
-      const int n = static_cast<int>(free.size());
-      Eigen::MatrixXd h(n, n);
-      Eigen::VectorXd g(n), d(n);
-      for (int i = 0; i < n; ++i) {
-        d[i] = std::sqrt(std::max(lin.hessian(free[i], free[i]), 1e-12));
-        g[i] = lin.gradient[free[i]] / d[i];
-        for (int j = 0; j < n; ++j) h(i, j) = lin.hessian(free[i], free[j]) / (d[i] * d[j]);
-      }
+      const std::vector<double> gradient(lin.gradient.data(), lin.gradient.data() + lin.gradient.size());
+      const ScaledNormalEquations scaled =
+          ScaledNormalEquations::of(lin.hessian.data(), p.columns, gradient.data(), free_columns(x, lo, hi, gradient));
+      const int n = static_cast<int>(scaled.columns.size());
       bool accepted = false;
       double trial_cost = lin.cost;
       ActorState trial = state;
       for (int attempt = 0; attempt < 8 && n > 0; ++attempt) {
         if (attempt > 0) start = Clock::now();  // the previous attempt's cost evaluation is in cost_ms
-        Eigen::MatrixXd damped = h;
-        damped.diagonal().array() += mu;
-        const Eigen::LDLT<Eigen::MatrixXd> ldlt(damped);
-        const Eigen::VectorXd y = ldlt.solve(-g);
-        std::vector<double> xn = x;
-        for (int i = 0; i < n; ++i) xn[free[i]] = std::clamp(x[free[i]] + y[i] / d[i], lo[free[i]], hi[free[i]]);
+        const std::vector<double> xn = scaled.step(x, mu, lo, hi);
         trial = state;
         scatter(p, xn, trial);
         timings.step_ms += ms_since(start);

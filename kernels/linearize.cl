@@ -23,7 +23,8 @@
 
    Built per term and column count with -D FL_COLUMNS, FL_GROUP_SIZE, FL_CHUNK, FL_TILE_ROWS, FL_LANES,
    FL_TILES, FL_TILES_PER_ITEM, FL_ROW_STRIDE and FACELAB_LOSS_SAMPLE (the plugin's <name>_sample), whose source the
-   host puts at the marker below. */
+   host puts at the marker below; FL_PARTS (KernelParts in facelab/linearize.h) 0 for the solve, or for
+   bench/solve 1 (steps 1 and 2 alone) or 2 (step 3 alone, on rows of constants). */
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "shared/lanes.h"
@@ -35,6 +36,9 @@
 #define FL_COLUMN_STRIDE ((FL_COLUMNS + FL_COLUMN_BLOCK - 1) / FL_COLUMN_BLOCK * FL_COLUMN_BLOCK)
 #define FL_BLOCKS (FL_COLUMN_STRIDE / FL_LANES)
 #define FL_ENTRIES ((FL_COLUMNS * (FL_COLUMNS + 1)) / 2)
+#ifndef FL_PARTS
+#define FL_PARTS 0
+#endif
 /* The rows hold the columns, then the residual (column FL_COLUMNS), then zeros up to FL_ROW_STRIDE, where the
    tiles and the fill's runs at the edge reach. */
 
@@ -136,8 +140,14 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
     rows[item / FL_PAD][FL_COLUMNS + 1 + item % FL_PAD] = 0.0f;
 #endif
   float cost = 0.0f, residual_count = 0.0f;
+#if FL_PARTS == 2
+  for (int item = lid; item < FL_ROWS * (FL_COLUMNS + 1); item += FL_GROUP_SIZE)
+    rows[item / (FL_COLUMNS + 1)][item % (FL_COLUMNS + 1)] = 1.0f / (1 + item % 7);
+  barrier(CLK_LOCAL_MEM_FENCE);
+#endif
 
   for (int chunk = first; chunk < end; chunk += FL_CHUNK) {
+#if FL_PARTS != 2
     if (lid < FL_CHUNK) {
       const int s = chunk + lid;
       const int row0 = FACELAB_SAMPLE_MAX_RESIDUALS * lid;
@@ -217,6 +227,12 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
       }
     }
     barrier(CLK_LOCAL_MEM_FENCE);
+#endif
+
+#if FL_PARTS == 1
+    /* One read of the rows per work-item keeps the fill from being optimised away. */
+    sums[0][0] += rows[lid % FL_ROWS][lid % (FL_COLUMNS + 1)];
+#else
 
     for (int k = 0; k < FL_TILES_PER_ITEM; ++k) {
       const int e = lid + k * FL_GROUP_SIZE;
@@ -235,6 +251,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
         for (int a = 0; a < FL_TILE_ROWS; ++a) sums[k][a] = sum[a];
       }
     }
+#endif
     if (lid == 0)
       for (int i = 0; i < FL_CHUNK; ++i) {
         cost = cost + chunk_cost[i][0];

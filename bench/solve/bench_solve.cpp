@@ -252,6 +252,23 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
     cost_ms.push_back(kernel.last_kernel_ms());
   }
 
+  // The kernel's two parts alone (KernelParts), the issue's "residual + Jacobian" and "reduction": the default tile
+  // only, each built on its own and timed like the whole.
+  double rows_ms = std::nan(""), sums_ms = std::nan("");
+  if (tile.rows == 0)
+    for (const KernelParts parts : {KernelParts::kSamplesAndRows, KernelParts::kReduction}) {
+      DeviceTermKernel part(context, term, tile, parts);
+      part.set_samples(samples, rig.triangles, rig.vertex_count);
+      part.set_plate(window);
+      part.linearize(in, table);
+      std::vector<double> ms;
+      for (int run = 0; run < runs; ++run) {
+        part.linearize(in, table);
+        ms.push_back(part.last_kernel_ms());
+      }
+      (parts == KernelParts::kReduction ? sums_ms : rows_ms) = median(ms);
+    }
+
   const DeviceRig::HostCopies copies = device.read();
   TwinFrameInputs twin_in;
   twin_in.camera_positions = &copies.camera_positions;
@@ -280,7 +297,7 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
     }
 
   // The work the kernel does: every chunk of every work-group runs all its rows, padded samples included.
-  const int chunk = 16, rows_per_sample = 3;
+  const int chunk = kernel.samples_per_chunk(), rows_per_sample = 3;
   const int groups = (samples.count() + kernel.samples_per_group() - 1) / kernel.samples_per_group();
   long chunks = 0;
   for (int g = 0; g < groups; ++g) {
@@ -299,6 +316,13 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
   result = first;
   const double ms = median(kernel_ms);
   const double gflops = flops / (ms * 1e6);
+  json::Value parts = json::Value::object();
+  if (std::isfinite(sums_ms)) {
+    parts["samples_and_rows_ms"] = rows_ms;
+    parts["reduction_ms"] = sums_ms;
+    parts["reduction_gflops"] = reduction_flops / (sums_ms * 1e6);
+    parts["parts_over_whole"] = (rows_ms + sums_ms) / ms;
+  }
   return {{"columns", n},
           {"samples", samples.count()},
           {"residuals", first.residuals},
@@ -318,6 +342,7 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
           // The cost kernel evaluates the same samples without rows or sums: what is left of the linearisation
           // kernel after it is about the row fill and the reduction alone.
           {"gflops_without_sample_evaluation", flops / (std::max(ms - median(cost_ms), 1e-6) * 1e6)},
+          {"parts", parts},
           {"bit_identical_across_runs", identical},
           {"hessian_vs_twin_relative", worst}};
 }
@@ -404,6 +429,8 @@ int run(int argc, char** argv) {
   for (json::Value& k : kernels) {
     k["fraction_of_fma_peak"] = k["gflops"].get<double>() / fma;
     k["fraction_of_fma_peak_without_sample_evaluation"] = k["gflops_without_sample_evaluation"].get<double>() / fma;
+    if (k["parts"].contains("reduction_gflops"))
+      k["parts"]["reduction_fraction_of_fma_peak"] = k["parts"]["reduction_gflops"].get<double>() / fma;
   }
   hd_kernel = kernels.back();  // the default tile with 136 columns
 
@@ -425,15 +452,22 @@ int run(int argc, char** argv) {
              "(into the problem, albedo gather, host terms), step (damped solves), cost (cost evaluations, "
              "their rig evaluations included), other (the rest of the wall clock). kernel_alone: 15 runs (--runs) after "
              "one warm-up on the 1920x1080 frame's samples for each tile shape of the reduction (1x1, 4x1, any "
-             "--tile, the device's default, which the targets take), twin single-threaded wall clock; flops: 2 per "
+             "--tile, the device's default, which the targets take), twin single-threaded wall clock; for the default tile "
+             "also its two parts alone (KernelParts: the samples and their rows, and the reduction over rows of "
+             "constants), the reduction target taken on the latter; flops: 2 per "
              "multiply-add of the JᵀWJ upper triangle and JᵀWr over every row of every chunk plus the row "
              "fill; the sample evaluation itself is not counted; fractions of the FMA peak against the mean of "
              "bench/peak's measure_peak() right before and right after the kernel_alone runs");
   report.set("load_average_1min", {{"before", load_before}, {"after", load_average()}});
   const double hd_s = kernel_alone ? std::nan("") : hd_tracking["seconds_per_frame"].get<double>();
-  const double fraction = hd_kernel["fraction_of_fma_peak"].get<double>();
+  // The issue splits the linearisation into render / residual + Jacobian / reduction and sets the target on the
+  // reduction: the kernel's reduction part alone. The whole kernel's fraction stands beside it.
+  const double fraction = hd_kernel["parts"]["reduction_fraction_of_fma_peak"].get<double>();
+  const double whole = hd_kernel["fraction_of_fma_peak"].get<double>();
   json::Value targets = {{"tracking_1920x1080_s_per_frame_at_most", kTrackingTargetS},
                          {"reduction_fraction_of_fma_peak_at_least", kReductionTargetFraction},
+                         {"reduction_fraction_of_fma_peak", fraction},
+                         {"whole_kernel_fraction_of_fma_peak", whole},
                          {"reduction_met", fraction >= kReductionTargetFraction}};
   if (!kernel_alone) targets["tracking_met"] = hd_s <= kTrackingTargetS;
   report.set("targets", targets);
@@ -448,9 +482,16 @@ int run(int argc, char** argv) {
               << " of the FMA peak (" << k["fraction_of_fma_peak_without_sample_evaluation"]
               << " without the sample evaluation), bit-identical " << k["bit_identical_across_runs"] << ", vs twin "
               << k["hessian_vs_twin_relative"] << "\n";
+  for (const json::Value& k : kernels)
+    if (k["parts"].contains("reduction_ms"))
+      std::cout << "kernel parts alone, " << k["columns"] << " columns, tile " << k["tile"].get<std::string>()
+                << ": samples and rows " << k["parts"]["samples_and_rows_ms"] << " ms, reduction "
+                << k["parts"]["reduction_ms"] << " ms = " << k["parts"]["reduction_fraction_of_fma_peak"]
+                << " of the FMA peak; the parts sum to " << k["parts"]["parts_over_whole"] << " of the whole\n";
   std::cout << "targets: 1080p tracking " << hd_s << " s/frame (<= 0.5: " << (hd_s <= kTrackingTargetS ? "met" : "not met")
             << "), reduction " << fraction << " of the FMA peak " << fma << " GFLOP/s (>= 0.3: "
-            << (fraction >= kReductionTargetFraction ? "met" : "not met") << "); load average " << load_before
+            << (fraction >= kReductionTargetFraction ? "met" : "not met") << "; the whole kernel " << whole
+            << "); load average " << load_before
             << " -> " << load_average() << "\n";
   report.write(report_dir(argc, argv));
   return 0;

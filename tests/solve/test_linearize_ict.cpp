@@ -3,10 +3,13 @@
 // while a term with a deliberately wrong derivative is flagged.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "facelab/gradient_check.h"
 #include "facelab/loss_term.h"
+#include "facelab/plugin/loss_sample.h"
 #include "frame_fixture.h"
 #include "support/test_support.h"
 
@@ -116,6 +119,33 @@ TEST_F(LinearizeIct, ATileOfAnotherWidthIsRefused) {
   const Error e = test::capture_error([&] { DeviceTermKernel kernel(frame_.context, term, {4, 16}); });
   EXPECT_EQ(e.kind(), ErrorKind::kUsage);
   EXPECT_NE(e.message().find("4x16"), std::string::npos) << e.message();
+}
+
+// bench/solve times the reduction alone on rows of constants (kernels/linearize.cl, FL_PARTS 2): every chunk of
+// every work-group passes all its rows through the sums, as in the solve.
+TEST_F(LinearizeIct, TheReductionPartAloneSumsEveryChunksRows) {
+  const LossTerm term(host_, "photometric");
+  const FrameColumns layout = all_columns(*frame_.rig);
+  DeviceTermKernel kernel(frame_.context, term, {}, KernelParts::kReduction);
+  kernel.set_samples(samples_, frame_.rig->triangles, frame_.rig->vertex_count);
+  kernel.set_plate(window_);
+  const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
+  const NormalEquations e =
+      kernel.linearize(frame_.device->linearization_inputs(state_.pose, frame_.camera, state_.light, table), table);
+  const int n = e.columns, chunk = kernel.samples_per_chunk(), group = kernel.samples_per_group();
+  long chunks = 0;
+  for (int first = 0; first < samples_.count(); first += group)
+    chunks += (std::min(group, samples_.count() - first) + chunk - 1) / chunk;
+  // Row r, column c of a chunk holds 1 / (1 + (r (n + 1) + c) mod 7); column n is the residual's.
+  auto value = [n](int r, int c) { return 1.0 / (1 + (r * (n + 1) + c) % 7); };
+  auto expected = [&](int i, int j) {
+    double sum = 0;
+    for (int r = 0; r < chunk * FACELAB_SAMPLE_MAX_RESIDUALS; ++r) sum += value(r, i) * value(r, j);
+    return double(chunks) * sum;
+  };
+  for (auto [i, j] : {std::pair{0, 0}, {0, n - 1}, {17, 40}, {n - 1, n - 1}})
+    EXPECT_NEAR(e.hessian[std::size_t(i) * n + j], expected(i, j), 1e-5 * expected(i, j)) << i << "," << j;
+  for (int i : {0, n / 2, n - 1}) EXPECT_NEAR(e.gradient[i], expected(i, n), 1e-5 * expected(i, n)) << i;
 }
 
 TEST_F(LinearizeIct, CostKernelEqualsTheLinearisationsCost) {

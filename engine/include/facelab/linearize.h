@@ -128,13 +128,19 @@ struct ReductionTile {
   int width = 0;
 };
 
+// What the linearisation kernel runs: all of it (the solve), or for bench/solve's split of its time into
+// "residual + Jacobian" and "reduction" one part alone: the samples and their rows without the sums, or the
+// sums over rows of constants without samples or rows. A part alone gives meaningless normal equations.
+enum class KernelParts { kAll, kSamplesAndRows, kReduction };
+
 // A device loss term's kernels on one device, built per column count (kernels/linearize.cl). Samples and the
 // plate window are uploaded once per linearisation round and stay frozen while the parameters move.
 class DeviceTermKernel {
  public:
   // Error(kKernel) naming the term's library when its source does not compile. `tile`: the block of JᵀWJ a
   // work-item sums (kernels/linearize.cl; the result is the same bits for any); its zeros take the device's.
-  DeviceTermKernel(compute::Context& context, const LossTerm& term, ReductionTile tile = {});
+  DeviceTermKernel(compute::Context& context, const LossTerm& term, ReductionTile tile = {},
+                   KernelParts parts = KernelParts::kAll);
 
   // `triangles` and `vertex_count`: the rig's, for the albedo gather lists (vertex → samples).
   void set_samples(const SurfaceSamples& samples, const std::vector<std::int32_t>& triangles, int vertex_count);
@@ -150,6 +156,7 @@ class DeviceTermKernel {
   AlbedoGradient albedo_gradient(int vertex_count);
 
   int samples_per_group() const { return samples_per_group_; }
+  int samples_per_chunk() const;  // a work-group's samples per pass of its rows through the reduction
   int group_size() const { return group_size_; }
   ReductionTile tile() const { return tile_; }
   double last_kernel_ms() const { return last_kernel_ms_; }
@@ -164,6 +171,7 @@ class DeviceTermKernel {
   int group_size_ = 64;
   int samples_per_group_ = 256;
   ReductionTile tile_;
+  KernelParts parts_ = KernelParts::kAll;
   std::map<int, cl::Kernel> linearize_kernels_;
   std::map<int, std::vector<std::int32_t>> entry_tables_, tile_tables_;
   cl::Kernel cost_kernel_, gather_kernel_;

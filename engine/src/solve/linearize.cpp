@@ -220,8 +220,9 @@ std::array<float, 27> frame_constants(const Pose& pose, const Intrinsics& camera
   return f;
 }
 
-DeviceTermKernel::DeviceTermKernel(compute::Context& context, const LossTerm& term, ReductionTile tile)
-    : context_(context), term_(term), source_(term.device_source()), params_(term.parameters()) {
+DeviceTermKernel::DeviceTermKernel(compute::Context& context, const LossTerm& term, ReductionTile tile,
+                                   KernelParts parts)
+    : context_(context), term_(term), source_(term.device_source()), params_(term.parameters()), parts_(parts) {
   if (!term.device())
     throw Error(ErrorKind::kUsage, "loss term '" + term.name() + "' is a host term, not a device term");
   const bool gpu = context_.device().is_gpu;
@@ -253,6 +254,8 @@ DeviceTermKernel::DeviceTermKernel(compute::Context& context, const LossTerm& te
   compute::check(status, "creating kernel albedo_gather", "albedo_gather");
 }
 
+int DeviceTermKernel::samples_per_chunk() const { return kChunk; }
+
 cl::Kernel& DeviceTermKernel::linearize_kernel(int columns) {
   if (auto it = linearize_kernels_.find(columns); it != linearize_kernels_.end()) return it->second;
   std::vector<std::int32_t> tiles = tile_table(columns, tile_);
@@ -266,7 +269,8 @@ cl::Kernel& DeviceTermKernel::linearize_kernel(int columns) {
       " -DFL_CHUNK=" + std::to_string(kChunk) + " -DFL_TILE_ROWS=" + std::to_string(tile_.rows) +
       " -DFL_LANES=" + std::to_string(tile_.width) + " -DFL_TILES=" + std::to_string(tile_count) +
       " -DFL_TILES_PER_ITEM=" + std::to_string((tile_count + group_size_ - 1) / group_size_) +
-      " -DFL_ROW_STRIDE=" + std::to_string(row_stride) + " -DFACELAB_LOSS_SAMPLE=" + term_.sample_symbol();
+      " -DFL_ROW_STRIDE=" + std::to_string(row_stride) + " -DFACELAB_LOSS_SAMPLE=" + term_.sample_symbol() +
+      " -DFL_PARTS=" + std::to_string(static_cast<int>(parts_));
   const std::string source = with_loss_function(compute::kernel_source_text(kProgram), source_);
   const cl::Program* program = nullptr;
   try {

@@ -75,4 +75,16 @@ TEST(ScaledNormalEquations, HeldColumnsDoNotMove) {
   EXPECT_DOUBLE_EQ(moved[1], 6.0 - 2.0 / 9.0);
 }
 
+TEST(ScaledNormalEquations, TheNewtonStepsModelDecreaseIsHalfOfGTimesHInverseG) {
+  const std::vector<double> g{1, 2, 3}, x{0, 0, 0}, lo(3, -kInf), hi(3, kInf);
+  const ScaledNormalEquations s = ScaledNormalEquations::of(kHessian.data(), 3, g.data(), {0, 1, 2});
+  const std::vector<double> newton = s.step(x, 0.0, lo, hi);
+  // H⁻¹g is −newton, so ½ gᵀH⁻¹g = −½ gᵀ newton.
+  double expected = 0;
+  for (int i = 0; i < 3; ++i) expected -= 0.5 * g[i] * newton[i];
+  EXPECT_NEAR(s.model_decrease(x, newton), expected, 1e-12);
+  EXPECT_GT(expected, 0.0);
+  EXPECT_DOUBLE_EQ(s.model_decrease(x, x), 0.0);
+}
+
 }  // namespace facelab

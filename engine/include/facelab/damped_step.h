@@ -27,6 +27,10 @@ struct ScaledNormalEquations {
   // into [lo, hi].
   std::vector<double> step(const std::vector<double>& x, double mu, const std::vector<double>& lo,
                            const std::vector<double>& hi) const;
+
+  // The decrease −(gᵀδ + ½ δᵀHδ) that the quadratic model predicts for the move from x to `moved`: beside the
+  // cost's actual decrease it says how well the linearisation describes the cost there.
+  double model_decrease(const std::vector<double>& x, const std::vector<double>& moved) const;
 };
 
 }  // namespace facelab

@@ -52,4 +52,16 @@ std::vector<double> ScaledNormalEquations::step(const std::vector<double>& x, do
   return out;
 }
 
+double ScaledNormalEquations::model_decrease(const std::vector<double>& x, const std::vector<double>& moved) const {
+  const std::size_t n = columns.size();
+  std::vector<double> y(n);
+  for (std::size_t i = 0; i < n; ++i) y[i] = (moved[columns[i]] - x[columns[i]]) * scale[i];
+  double linear = 0, quadratic = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    linear += gradient[i] * y[i];
+    for (std::size_t j = 0; j < n; ++j) quadratic += y[i] * hessian[i * n + j] * y[j];
+  }
+  return -(linear + 0.5 * quadratic);
+}
+
 }  // namespace facelab

@@ -659,11 +659,12 @@ struct ActorSolver::Impl {
           ScaledNormalEquations::of(lin.hessian.data(), p.columns, gradient.data(), free_columns(x, lo, hi, gradient));
       const int n = static_cast<int>(scaled.columns.size());
       bool accepted = false;
-      double trial_cost = lin.cost;
+      double trial_cost = lin.cost, model_decrease = 0;
       ActorState trial = state;
       for (int attempt = 0; attempt < 8 && n > 0; ++attempt) {
         if (attempt > 0) start = Clock::now();  // the previous attempt's cost evaluation is in cost_ms
         const std::vector<double> xn = scaled.step(x, mu, lo, hi);
+        model_decrease = scaled.model_decrease(x, xn);
         trial = state;
         scatter(p, xn, trial);
         timings.step_ms += ms_since(start);
@@ -677,8 +678,8 @@ struct ActorSolver::Impl {
       }
       report.iterations++;
       log::debug("solve: LM level ", p.level, " iteration ", it, ": cost ", lin.cost, accepted ? " -> " : " (rejected) ",
-                 trial_cost, ", mu ", mu, ", ", n, " free of ", p.columns, " columns, ", p.frames.front().samples.count(),
-                 " samples on the first frame");
+                 trial_cost, " (the model predicted ", lin.cost - model_decrease, "), mu ", mu, ", ", n, " free of ",
+                 p.columns, " columns, ", p.frames.front().samples.count(), " samples on the first frame");
       if (!accepted) break;
       const bool small = lin.cost - trial_cost < 1e-5 * lin.cost;
       state.frames.swap(trial.frames);

@@ -111,12 +111,21 @@ facelab_cli_test(cli.solve_solves_both_actors 0 "solved 8 \\(actor, frame\\) pai
 set_tests_properties(cli.solve_solves_both_actors PROPERTIES FIXTURES_REQUIRED two_actor_shot
   DEPENDS cli.landmarks_init_solves_both_actors)
 
-# Convergence of the solve on a synthetic shot (24 frames, 640x480, known actor, mediapipe478 init): it must
-# improve on the init; its bounds are in the script, at 1.5x what was measured.
+# Convergence of the solve on a synthetic shot (24 frames, 640x480, mediapipe478 init), for a known and an unknown
+# actor: it must improve on the init; its bounds are in the scripts, at 1.5x what was measured.
 if(FACELAB_BUILD_BENCH)  # the scorer is a benchmark tool (bench/score)
+  set(_accuracy ${PROJECT_BINARY_DIR}/test-out/solve_synth)
+  add_test(NAME cli.synth_writes_the_accuracy_shot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/synth_accuracy_shot.sh
+    ${_batch} ${FACELAB_TEST_RIG} ${_accuracy})
   add_test(NAME cli.solve_converges_on_a_synthetic_shot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_synth_accuracy.sh
-    ${_batch} $<TARGET_FILE:bench_score> ${FACELAB_TEST_RIG} ${PROJECT_BINARY_DIR}/test-out/solve_synth)
-  set_tests_properties(cli.solve_converges_on_a_synthetic_shot PROPERTIES LABELS "rig;integration"
+    ${_batch} $<TARGET_FILE:bench_score> ${_accuracy})
+  add_test(NAME cli.solve_converges_on_a_synthetic_shot_of_an_unknown_actor
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_synth_unknown.sh ${_batch} $<TARGET_FILE:bench_score> ${_accuracy})
+  set_tests_properties(cli.synth_writes_the_accuracy_shot PROPERTIES FIXTURES_SETUP accuracy_shot)
+  set_tests_properties(cli.solve_converges_on_a_synthetic_shot cli.solve_converges_on_a_synthetic_shot_of_an_unknown_actor
+    PROPERTIES FIXTURES_REQUIRED accuracy_shot)
+  set_tests_properties(cli.synth_writes_the_accuracy_shot cli.solve_converges_on_a_synthetic_shot
+    cli.solve_converges_on_a_synthetic_shot_of_an_unknown_actor PROPERTIES LABELS "rig;integration"
     ENVIRONMENT "${FACELAB_TEST_ENVIRONMENT}" ENVIRONMENT_MODIFICATION
     "FACELAB_CACHE=set:${PROJECT_BINARY_DIR}/test-out/solve_synth_cache")
 endif()

@@ -1,16 +1,11 @@
 #!/usr/bin/env bash
-# solve_synth_accuracy.sh BATCH SCORE RIG OUT: the solve's convergence on a synthetic shot (FaceLab's own image
-# model, 50 identity modes, so the rig can match it exactly), 24 frames at 640x480, a known actor (the truth's
-# identity and albedo), starting from the landmark init with mediapipe478 (its embedding calibrated on 24
-# renders into this test's cache). Passes when the solve improves on the init in reprojection, rotation and
-# weight MAE, and stays within the bounds below: 1.5x what this code measured (see the issue 11 note), which
-# are not yet issue 11's targets (0.5 mm, 0.2 px, 0.02).
+# solve_synth_accuracy.sh BATCH SCORE SHOTS: the solve's convergence for a known actor (the truth's identity and
+# albedo) on synth_accuracy_shot.sh's shot in SHOTS, starting from the landmark init with mediapipe478. Passes when
+# the solve improves on the init in reprojection, rotation and weight MAE, and stays within the bounds below: 1.5x
+# what this code measured (see the issue 11 note), which are not yet issue 11's targets (0.5 mm, 0.2 px, 0.02).
 set -euo pipefail
-batch=$1 score=$2 rig=$3 out=$4
-rm -rf "$out"
-"$batch" -q synth --rig "$rig" --out "$out/shot" --frames 24 --size 640x480 --identity-modes 50
-sed -E 's|"identity": *"unknown"|"identity": "gt.json"|' "$out/shot/shot.json" >"$out/shot/known.json"
-"$batch" -q rig calibrate-landmarks "$rig" --plugin mediapipe478 --renders 24 >/dev/null
+batch=$1 score=$2 out=$3
+rm -rf "$out/solve" "$out/score.json"
 "$batch" -q solve "$out/shot/known.json" --out "$out/solve" --plugin mediapipe478
 "$score" --truth "$out/shot/gt.json" --json "$out/score.json" init="$out/solve/landmarks/init.json" \
   solve="$out/solve/solution.json"

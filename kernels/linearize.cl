@@ -143,6 +143,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
 #if FL_PARTS == 2
   for (int item = lid; item < FL_ROWS * (FL_COLUMNS + 1); item += FL_GROUP_SIZE)
     rows[item / (FL_COLUMNS + 1)][item % (FL_COLUMNS + 1)] = 1.0f / (1 + item % 7);
+  if (lid < FL_CHUNK) chunk_cost[lid][0] = chunk_cost[lid][1] = 0.0f; /* no samples: no cost */
   barrier(CLK_LOCAL_MEM_FENCE);
 #endif
 

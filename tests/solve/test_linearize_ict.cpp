@@ -146,6 +146,8 @@ TEST_F(LinearizeIct, TheReductionPartAloneSumsEveryChunksRows) {
   for (auto [i, j] : {std::pair{0, 0}, {0, n - 1}, {17, 40}, {n - 1, n - 1}})
     EXPECT_NEAR(e.hessian[std::size_t(i) * n + j], expected(i, j), 1e-5 * expected(i, j)) << i << "," << j;
   for (int i : {0, n / 2, n - 1}) EXPECT_NEAR(e.gradient[i], expected(i, n), 1e-5 * expected(i, n)) << i;
+  EXPECT_EQ(e.cost, 0.0);
+  EXPECT_EQ(e.residuals, 0);
 }
 
 TEST_F(LinearizeIct, CostKernelEqualsTheLinearisationsCost) {

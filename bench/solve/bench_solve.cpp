@@ -238,8 +238,20 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
   kernel.set_plate(window);
   const DeviceFrameInputs in = device.linearization_inputs(start.pose, scene.camera, start.light, table);
 
+  // The kernel's two parts alone (KernelParts), the "residual + Jacobian" and "reduction", for the default
+  // tile: each built on its own and timed in the same runs as the whole, so that a neighbour's load on this shared
+  // machine falls on all three alike.
+  std::vector<std::unique_ptr<DeviceTermKernel>> part_kernels;
+  if (tile.rows == 0)
+    for (const KernelParts p : {KernelParts::kSamplesAndRows, KernelParts::kReduction}) {
+      part_kernels.push_back(std::make_unique<DeviceTermKernel>(context, term, tile, p));
+      part_kernels.back()->set_samples(samples, rig.triangles, rig.vertex_count);
+      part_kernels.back()->set_plate(window);
+      part_kernels.back()->linearize(in, table);
+    }
   const NormalEquations first = kernel.linearize(in, table);
   std::vector<double> kernel_ms, wall_ms, cost_ms;
+  std::vector<std::vector<double>> part_ms(part_kernels.size());
   bool identical = true;
   for (int run = 0; run < runs; ++run) {
     const Stopwatch watch;
@@ -250,24 +262,15 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
                 again.cost == first.cost;
     kernel.cost(in);
     cost_ms.push_back(kernel.last_kernel_ms());
-  }
-
-  // The kernel's two parts alone (KernelParts), the "residual + Jacobian" and "reduction": the default tile
-  // only, each built on its own and timed like the whole.
-  double rows_ms = std::nan(""), sums_ms = std::nan("");
-  if (tile.rows == 0)
-    for (const KernelParts parts : {KernelParts::kSamplesAndRows, KernelParts::kReduction}) {
-      DeviceTermKernel part(context, term, tile, parts);
-      part.set_samples(samples, rig.triangles, rig.vertex_count);
-      part.set_plate(window);
-      part.linearize(in, table);
-      std::vector<double> ms;
-      for (int run = 0; run < runs; ++run) {
-        part.linearize(in, table);
-        ms.push_back(part.last_kernel_ms());
-      }
-      (parts == KernelParts::kReduction ? sums_ms : rows_ms) = median(ms);
+    for (std::size_t k = 0; k < part_kernels.size(); ++k) {
+      part_kernels[k]->linearize(in, table);
+      part_ms[k].push_back(part_kernels[k]->last_kernel_ms());
     }
+  }
+  const double rows_ms = part_kernels.empty() ? std::nan("") : median(part_ms[0]);
+  const double sums_ms = part_kernels.empty() ? std::nan("") : median(part_ms[1]);
+  const double sums_min_ms =
+      part_kernels.empty() ? std::nan("") : *std::min_element(part_ms[1].begin(), part_ms[1].end());
 
   const DeviceRig::HostCopies copies = device.read();
   TwinFrameInputs twin_in;
@@ -321,6 +324,8 @@ json::Value bench_kernel(compute::Context& context, const PluginHost& host, cons
     parts["samples_and_rows_ms"] = rows_ms;
     parts["reduction_ms"] = sums_ms;
     parts["reduction_gflops"] = reduction_flops / (sums_ms * 1e6);
+    parts["reduction_min_ms"] = sums_min_ms;
+    parts["reduction_gflops_at_min"] = reduction_flops / (sums_min_ms * 1e6);
     parts["parts_over_whole"] = (rows_ms + sums_ms) / ms;
   }
   return {{"columns", n},
@@ -429,8 +434,10 @@ int run(int argc, char** argv) {
   for (json::Value& k : kernels) {
     k["fraction_of_fma_peak"] = k["gflops"].get<double>() / fma;
     k["fraction_of_fma_peak_without_sample_evaluation"] = k["gflops_without_sample_evaluation"].get<double>() / fma;
-    if (k["parts"].contains("reduction_gflops"))
+    if (k["parts"].contains("reduction_gflops")) {
       k["parts"]["reduction_fraction_of_fma_peak"] = k["parts"]["reduction_gflops"].get<double>() / fma;
+      k["parts"]["reduction_fraction_of_fma_peak_at_min"] = k["parts"]["reduction_gflops_at_min"].get<double>() / fma;
+    }
   }
   hd_kernel = kernels.back();  // the default tile with 136 columns
 
@@ -454,7 +461,8 @@ int run(int argc, char** argv) {
              "one warm-up on the 1920x1080 frame's samples for each tile shape of the reduction (1x1, 4x1, any "
              "--tile, the device's default, which the targets take), twin single-threaded wall clock; for the default tile "
              "also its two parts alone (KernelParts: the samples and their rows, and the reduction over rows of "
-             "constants), the reduction target taken on the latter; flops: 2 per "
+             "constants), timed in the same runs as the whole, the reduction target taken on the latter's median "
+             "(its fastest run beside it); flops: 2 per "
              "multiply-add of the JᵀWJ upper triangle and JᵀWr over every row of every chunk plus the row "
              "fill; the sample evaluation itself is not counted; fractions of the FMA peak against the mean of "
              "bench/peak's measure_peak() right before and right after the kernel_alone runs");
@@ -487,12 +495,14 @@ int run(int argc, char** argv) {
       std::cout << "kernel parts alone, " << k["columns"] << " columns, tile " << k["tile"].get<std::string>()
                 << ": samples and rows " << k["parts"]["samples_and_rows_ms"] << " ms, reduction "
                 << k["parts"]["reduction_ms"] << " ms = " << k["parts"]["reduction_fraction_of_fma_peak"]
-                << " of the FMA peak; the parts sum to " << k["parts"]["parts_over_whole"] << " of the whole\n";
-  std::cout << "targets: 1080p tracking " << hd_s << " s/frame (<= 0.5: " << (hd_s <= kTrackingTargetS ? "met" : "not met")
-            << "), reduction " << fraction << " of the FMA peak " << fma << " GFLOP/s (>= 0.3: "
-            << (fraction >= kReductionTargetFraction ? "met" : "not met") << "; the whole kernel " << whole
-            << "); load average " << load_before
-            << " -> " << load_average() << "\n";
+                << " of the FMA peak (fastest run " << k["parts"]["reduction_fraction_of_fma_peak_at_min"]
+                << "); the parts sum to " << k["parts"]["parts_over_whole"] << " of the whole\n";
+  const std::string tracking_text =
+      kernel_alone ? "not measured (--kernel-alone)"
+                   : std::to_string(hd_s) + " s/frame (<= 0.5: " + (hd_s <= kTrackingTargetS ? "met" : "not met") + ")";
+  std::cout << "targets: 1080p tracking " << tracking_text << ", reduction " << fraction << " of the FMA peak " << fma
+            << " GFLOP/s (>= 0.3: " << (fraction >= kReductionTargetFraction ? "met" : "not met")
+            << "; the whole kernel " << whole << "); load average " << load_before << " -> " << load_average() << "\n";
   report.write(report_dir(argc, argv));
   return 0;
 }

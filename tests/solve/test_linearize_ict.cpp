@@ -34,13 +34,17 @@ class LinearizeIct : public ::testing::Test {
     ASSERT_GT(samples_.count(), 1500);
   }
 
-  NormalEquations device(const LossTerm& term, const FrameColumns& layout, ReductionTile tile = {}) {
-    DeviceTermKernel kernel(frame_.context, term, tile);
+  NormalEquations linearize(DeviceTermKernel& kernel, const FrameColumns& layout) {
     kernel.set_samples(samples_, frame_.rig->triangles, frame_.rig->vertex_count);
     kernel.set_plate(window_);
     const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
     return kernel.linearize(frame_.device->linearization_inputs(state_.pose, frame_.camera, state_.light, table),
                             table);
+  }
+
+  NormalEquations device(const LossTerm& term, const FrameColumns& layout, ReductionTile tile = {}) {
+    DeviceTermKernel kernel(frame_.context, term, tile);
+    return linearize(kernel, layout);
   }
 
   NormalEquations twin(const LossTerm& term, const FrameColumns& layout) {
@@ -127,11 +131,7 @@ TEST_F(LinearizeIct, TheReductionPartAloneSumsEveryChunksRows) {
   const LossTerm term(host_, "photometric");
   const FrameColumns layout = all_columns(*frame_.rig);
   DeviceTermKernel kernel(frame_.context, term, {}, KernelParts::kReduction);
-  kernel.set_samples(samples_, frame_.rig->triangles, frame_.rig->vertex_count);
-  kernel.set_plate(window_);
-  const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
-  const NormalEquations e =
-      kernel.linearize(frame_.device->linearization_inputs(state_.pose, frame_.camera, state_.light, table), table);
+  const NormalEquations e = linearize(kernel, layout);
   const int n = e.columns, chunk = kernel.samples_per_chunk(), group = kernel.samples_per_group();
   long chunks = 0;
   for (int first = 0; first < samples_.count(); first += group)

@@ -12,35 +12,21 @@ rm -rf "$out/solve_unknown" "$out/score_unknown.json"
 "$batch" -q solve "$out/shot/shot.json" --out "$out/solve_unknown" --plugin mediapipe478
 "$score" --truth "$out/shot/gt.json" --floors --json "$out/score_unknown.json" init="$out/solve_unknown/landmarks/init.json" \
   solve="$out/solve_unknown/solution.json"
-python3 - "$out/score_unknown.json" <<'PY'
-import json, sys
-doc = json.load(open(sys.argv[1]))
-def find(label):
-    # The scorer's report (facelab.accuracy/1): per solution label, its actors' figures.
-    for s in doc["scores"]:
-        if s["label"] == label:
-            return s["actors"][0]
-    raise SystemExit("no solution " + label)
-init, solve, mean_identity = find("init"), find("solve"), find("floor: mean identity")
+PYTHONDONTWRITEBYTECODE=1 PYTHONPATH="$(dirname "$0")" python3 - "$out/score_unknown.json" <<'PY'
+import sys
+from accuracy_checks import Report
+report = Report(sys.argv[1])
+init, solve, mean_identity = report.actor("init"), report.actor("solve"), report.actor("floor: mean identity")
 # Measured (AMD EPYC, 2 cores, PoCL): init 3.63 mm aligned, 3.88 px, 3.28 deg, MAE 0.094, 7.5 mm translation, 6.63 mm;
 # solve 2.45 mm aligned, 2.23 px, 1.59 deg, MAE 0.023, 4.5 mm translation, 4.26 mm in camera space; the mean
 # identity at the true pose and weights 2.84 mm aligned.
-bounds = {"aligned_mm": 3.67, "reprojection_px": 3.34, "rotation_deg": 2.39, "weight_mae": 0.034}
-failed = []
-for key in ("aligned_mm", "reprojection_px", "rotation_deg"):
-    if not solve[key] < init[key]:
-        failed.append(f"{key}: the solve ({solve[key]:.4g}) does not improve on the init ({init[key]:.4g})")
+report.improves(init, solve, ("aligned_mm", "reprojection_px", "rotation_deg"))
 print(f"aligned_mm: the mean identity at the true pose and weights {mean_identity['aligned_mm']:.4g}")
 if not solve["aligned_mm"] < mean_identity["aligned_mm"]:
-    failed.append(f"aligned_mm: the solve ({solve['aligned_mm']:.4g}) does not beat the mean identity at the true pose "
-                  f"and weights ({mean_identity['aligned_mm']:.4g}): the identity was not solved")
-for key, bound in bounds.items():
-    print(f"{key}: init {init[key]:.4g}, solve {solve[key]:.4g} (bound {bound})")
-    if not solve[key] <= bound:
-        failed.append(f"{key}: {solve[key]:.4g} > {bound}")
+    report.fail(f"aligned_mm: the solve ({solve['aligned_mm']:.4g}) does not beat the mean identity at the true pose "
+                f"and weights ({mean_identity['aligned_mm']:.4g}): the identity was not solved")
+report.within(init, solve, {"aligned_mm": 3.67, "reprojection_px": 3.34, "rotation_deg": 2.39, "weight_mae": 0.034})
 print(f"depth/scale part: translation init {init['translation_mm']:.4g} mm, solve {solve['translation_mm']:.4g} mm; "
       f"camera-space error init {init['vertex_mm']:.4g} mm, solve {solve['vertex_mm']:.4g} mm (not bounded)")
-if failed:
-    print("\n".join(failed))
-    sys.exit(1)
+report.finish()
 PY

@@ -664,7 +664,7 @@ struct ActorSolver::Impl {
       for (int attempt = 0; attempt < 8 && n > 0; ++attempt) {
         if (attempt > 0) start = Clock::now();  // the previous attempt's cost evaluation is in cost_ms
         const std::vector<double> xn = scaled.step(x, mu, lo, hi);
-        model_decrease = scaled.model_decrease(x, xn);
+        if (log::level() <= log::Level::kDebug) model_decrease = scaled.model_decrease(x, xn);  // for the line below
         trial = state;
         scatter(p, xn, trial);
         timings.step_ms += ms_since(start);

@@ -83,6 +83,13 @@ TEST(SolvePolicy, AOneFrameWindowIsRefused) {
   EXPECT_NE(refusal(R"({"window": 1})").find("window"), std::string::npos);
 }
 
+TEST(SolvePolicy, AStageFreeingTheAlbedoAloneIsRefusedWithItsKey) {
+  const std::string why = refusal(R"({"stages": [{"name": "albedo", "blocks": ["albedo"]}]})");
+  EXPECT_NE(why.find("solve.stages[0].blocks"), std::string::npos) << why;
+  EXPECT_NE(why.find("dense block"), std::string::npos) << why;
+  EXPECT_EQ(refusal(R"({"stages": [{"name": "albedo", "blocks": ["light", "albedo"]}]})"), "");
+}
+
 TEST(SolvePolicy, AnAlbedoUpdateOtherThanAdamOrClosedFormIsRefused) {
   EXPECT_NE(refusal(R"({"albedo": {"update": "sgd"}})").find("update"), std::string::npos);
 }

@@ -84,6 +84,11 @@ SolvePolicy SolvePolicy::parse(const json::Value& solve, const std::string& file
     s.warn_unknown({"name", "blocks", "iterations", "levels"});
     fallback.name = s.get_or<std::string>("name", fallback.name);
     if (s.has("blocks")) fallback.blocks = StageBlocks::parse(s.raw("blocks"), file, s.key_path("blocks"));
+    // The albedo's update is read off the dense blocks' linearisation, which a stage without one never makes:
+    // alone, the albedo would silently stay where it is.
+    const StageBlocks& b = fallback.blocks;
+    if (b.albedo && !b.light && !b.pose && !b.weights && !b.identity)
+      throw s.error("blocks", "albedo needs a dense block beside it (light, pose, weights or identity)");
     fallback.iterations = s.get_or<int>("iterations", fallback.iterations);
     fallback.levels = s.get_or<std::vector<int>>("levels", fallback.levels);
     if (fallback.iterations < 0) throw s.error("iterations", "must not be negative");

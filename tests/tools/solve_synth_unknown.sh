@@ -5,7 +5,7 @@
 # shape beats the mean identity's at the true pose and weights (the identity was solved), and stays within the
 # bounds below: 1.5x what this code measured (see the issue 11 note). Issue 11's 1.5 mm is not met yet.
 # The depth/scale part (the translation) is printed, not bounded: a larger face farther away looks nearly the same,
-# and on the shots of seeds 2 and 3 it is 58 mm against this shot's 4.5 mm.
+# and on the shots of seeds 2 and 3 it is 53-59 mm against this shot's 3.6-4.5 mm.
 set -euo pipefail
 batch=$1 score=$2 out=$3
 rm -rf "$out/solve_unknown" "$out/score_unknown.json"
@@ -18,8 +18,9 @@ from accuracy_checks import Report
 report = Report(sys.argv[1])
 init, solve, mean_identity = report.actor("init"), report.actor("solve"), report.actor("floor: mean identity")
 # Measured (AMD EPYC, 2 cores, PoCL): init 3.63 mm aligned, 3.88 px, 3.28 deg, MAE 0.094, 7.5 mm translation, 6.63 mm;
-# solve 2.45 mm aligned, 2.23 px, 1.59 deg, MAE 0.023, 4.5 mm translation, 4.26 mm in camera space; the mean
-# identity at the true pose and weights 2.84 mm aligned.
+# solve (closed-form albedo) 2.53 mm aligned, 2.21 px, 1.23 deg, MAE 0.021, 3.6 mm translation, 4.03 mm in camera
+# space; the mean identity at the true pose and weights 2.84 mm aligned. The bounds were set at 1.5x the Adam
+# albedo's 2.45 mm, 2.23 px, 1.59 deg, 0.023.
 report.improves(init, solve, ("aligned_mm", "reprojection_px", "rotation_deg"))
 print(f"aligned_mm: the mean identity at the true pose and weights {mean_identity['aligned_mm']:.4g}")
 if not solve["aligned_mm"] < mean_identity["aligned_mm"]:

@@ -56,7 +56,7 @@ options:
   --resume             continue from DIR/checkpoints where a killed run stopped
   --check-gradients    compare every term's gradient with finite differences on each stage's first
                        linearisation and log the blocks that disagree
-  --albedo-update U    adam (default) or closed_form
+  --albedo-update U    closed_form (default) or adam
   --no-windows         skip the window refinement
 
 exit codes: 0 solved (frames may still be no_face or failed: see the log and solution.json),

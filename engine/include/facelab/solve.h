@@ -46,7 +46,7 @@ struct SolvePolicy {
   bool per_frame_light = true;      // tracking frees a light per frame (else the keyframes' shared light)
   int window = 5;                   // frames per refinement window (0: none); windows overlap by half
   int window_iterations = 2;
-  std::string albedo_update = "adam";  // or "closed_form" (docs/formats.md: measured, Adam fitted better)
+  std::string albedo_update = "closed_form";  // or "adam" (docs/formats.md: measured, the closed form converges faster)
   double albedo_smoothness = 0.05;  // pull of each vertex's albedo toward its neighbours' mean per update
   double albedo_symmetry = 0.02;    // and toward its mirror vertex's (left/right)
   double adam_rate = 0.02;

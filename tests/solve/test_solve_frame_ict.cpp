@@ -2,7 +2,7 @@
 // perturbed by about 1.4°, 6 mm and 0.05 in every weight, the photometric term with sparsity lowers the cost and
 // brings the pose toward the truth, and the weights stay in their box with mouthClose ≤ jawOpen; tracking starts a
 // frame from whichever of its neighbour's weights and its own init's fits the plate better; a light-only stage
-// reaches the truth's light within two iterations.
+// reaches the truth's light within two iterations; a stage freeing only what a known actor is given is skipped.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -173,6 +173,25 @@ TEST_F(SolveFrameIct, TrackingStartIsJudgedByTheImageNotByTheSparsityPrior) {
   const std::vector<double> truth = frame_.coupling.weights(frame_.truth.weights);
   const std::vector<double> neutral(truth.size(), 0.0);
   EXPECT_EQ(tracked_start(neutral, truth, policy), truth);
+}
+
+TEST_F(SolveFrameIct, AStageFreeingOnlyWhatAKnownActorIsGivenIsSkipped) {
+  SolvePolicy policy = photometric_only();
+  SolveStage stage;
+  stage.name = "albedo+identity";
+  stage.blocks.albedo = stage.blocks.identity = true;
+  stage.iterations = 3;
+  stage.levels = {0};
+  ActorInputs in = inputs();
+  in.solve_albedo = false;
+  ActorSolver solver(frame_.context, host_, policy, in);
+  ActorState state = start(0.5);
+  const ActorState before = state;
+  const StageReport report = solver.solve_keyframes(state, stage);
+  EXPECT_EQ(report.iterations, 0);
+  EXPECT_EQ(state.frames[0].pose.translation, before.frames[0].pose.translation);
+  EXPECT_EQ(state.frames[0].weights, before.frames[0].weights);
+  EXPECT_EQ(state.albedo, before.albedo);
 }
 
 TEST_F(SolveFrameIct, ALightOnlyStageReachesTheTruthsLightInTwoIterations) {

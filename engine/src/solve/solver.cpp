@@ -849,6 +849,14 @@ StageReport ActorSolver::solve_keyframes(ActorState& state, const SolveStage& st
   Impl& m = *impl_;
   StageReport report;
   report.name = "keyframes:" + stage.name;
+  // A stage whose blocks are all given for this actor (a known actor's identity and albedo) has nothing to
+  // solve. One policy serves the known and the unknown actors of a shot, so it is skipped, not refused.
+  const StageBlocks& b = stage.blocks;
+  if (!b.pose && !b.weights && !b.light && !(b.identity && m.in.solve_identity)) {
+    log::warning("solve: ", report.name, " (", stage.blocks.text(),
+                 ") frees no block of this actor that is solved (its identity and albedo are given); skipped");
+    return report;
+  }
   const auto start = Clock::now();
   m.device.set_albedo(state.albedo);
   for (int level : stage.levels) {

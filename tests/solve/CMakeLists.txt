@@ -49,3 +49,4 @@ facelab_add_test(test_solve_device_rig_samples_ict SOURCES test_device_rig_sampl
 facelab_add_test(test_solve_policy SOURCES test_policy.cpp LIBS facelab_solve LABELS unit)
 
 facelab_add_test(test_solve_damped_step SOURCES test_damped_step.cpp LIBS facelab_solve LABELS unit)
+facelab_add_test(test_solve_face_level_window SOURCES test_face_level_window.cpp LIBS facelab_solve LABELS unit)

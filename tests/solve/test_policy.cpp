@@ -90,6 +90,11 @@ TEST(SolvePolicy, AStageFreeingTheAlbedoAloneIsRefusedWithItsKey) {
   EXPECT_EQ(refusal(R"({"stages": [{"name": "albedo", "blocks": ["light", "albedo"]}]})"), "");
 }
 
+TEST(SolvePolicy, TheFaceLevelsBoundIsReadAndANegativeOneIsRefusedWithItsKey) {
+  EXPECT_EQ(parsed(R"({"face_levels_max_pixels": 0})").face_levels_max_pixels, 0);
+  EXPECT_NE(refusal(R"({"face_levels_max_pixels": -1})").find("solve.face_levels_max_pixels"), std::string::npos);
+}
+
 TEST(SolvePolicy, AnAlbedoUpdateOtherThanAdamOrClosedFormIsRefused) {
   EXPECT_NE(refusal(R"({"albedo": {"update": "sgd"}})").find("update"), std::string::npos);
 }

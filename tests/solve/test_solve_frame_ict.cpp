@@ -101,10 +101,13 @@ TEST_F(SolveFrameIct, PhotometricAndSparsityBringAPerturbedFrameTowardTheTruth) 
   std::printf("cost %.4g -> %.4g in %d iterations; rotation %.3f -> %.3f deg, translation %.3f cm, weight MAE %.4f -> %.4f\n",
               r.cost_before, r.cost_after, r.iterations, rotation_before, rotation, translation, weights_before,
               weight_error(state));
-  // Measured (PoCL, 2 cores): cost 0.131 -> 0.0053 in 30 iterations, rotation 1.43 -> 0.15 deg, translation
-  // 0.05 cm, weight MAE 0.013 -> 0.018 (sparsity 0.002 on a single frame: the weights that barely change the
-  // image drift). Bounds at 1.5x what the code achieved when they were set (0.0039, 0.22 deg, 0.14 cm, 0.018).
-  EXPECT_LT(r.cost_after, 0.05 * r.cost_before);
+  // Measured (PoCL, 2 cores): cost 0.120 -> 0.0088 in 30 iterations, rotation 1.43 -> 0.13 deg, translation
+  // 0.013 cm, weight MAE 0.013 -> 0.014 (sparsity 0.002 on a single frame: the weights that barely change the
+  // image drift). The costs are the coarsest level's before and the finest's after, so their ratio moved when
+  // the coarse levels came to be read as the face sees them (before: 0.131 -> 0.0053, translation 0.05 cm). The
+  // cost bound is 1.5x the ratio now (0.074); the others are 1.5x what the code achieved when they were set
+  // (0.22 deg, 0.14 cm, 0.018).
+  EXPECT_LT(r.cost_after, 0.11 * r.cost_before);
   EXPECT_LT(rotation, 0.33);
   EXPECT_LT(translation, 0.2);
   EXPECT_LT(weight_error(state), 0.027);
@@ -127,8 +130,9 @@ TEST_F(SolveFrameIct, NanPlatePixelsAreLeftOutAndDoNotPoisonTheSolve) {
   const StageReport r = solver.track(state, 0);
   const double rotation = rotation_difference_deg(state.frames[0].pose, frame_.truth.pose);
   std::printf("with a NaN hole: cost %.4g -> %.4g, rotation %.3f deg\n", r.cost_before, r.cost_after, rotation);
+  // Measured: cost 0.104 -> 0.0097 (a ratio of 0.093, coarsest level to finest), rotation 0.26 deg.
   EXPECT_TRUE(std::isfinite(r.cost_after));
-  EXPECT_LT(r.cost_after, 0.05 * r.cost_before);
+  EXPECT_LT(r.cost_after, 0.14 * r.cost_before);
   EXPECT_LT(rotation, 0.5);
 }
 
@@ -192,6 +196,31 @@ TEST_F(SolveFrameIct, AStageFreeingOnlyWhatAKnownActorIsGivenIsSkipped) {
   EXPECT_EQ(state.frames[0].pose.translation, before.frames[0].pose.translation);
   EXPECT_EQ(state.frames[0].weights, before.frames[0].weights);
   EXPECT_EQ(state.albedo, before.albedo);
+}
+
+TEST_F(SolveFrameIct, ACoarseLevelHoldsTheTruthWhereTheFaceSeesItAndTheBoxPyramidMovesIt) {
+  // From the truth, pose-only iterations at level 1: the box pyramid blends the background into the face's
+  // silhouette pixels, which the point-sampled model reads as a face too large; the face's own view of the
+  // level does not.
+  auto drift_mm = [&](int face_levels_max_pixels) {
+    SolvePolicy policy = photometric_only();
+    policy.face_levels_max_pixels = face_levels_max_pixels;
+    SolveStage stage;
+    stage.name = "pose";
+    stage.blocks.pose = true;
+    stage.iterations = 4;
+    stage.levels = {1};
+    ActorSolver solver(frame_.context, host_, policy, inputs());
+    ActorState state = start(0.0);
+    solver.solve_keyframes(state, stage);
+    double d = 0;
+    for (int k = 0; k < 3; ++k) d += std::pow(state.frames[0].pose.translation[k] - frame_.truth.pose.translation[k], 2);
+    return 10 * std::sqrt(d);  // ICT's units are cm
+  };
+  const double face = drift_mm(SolvePolicy::defaults().face_levels_max_pixels), box = drift_mm(0);
+  std::printf("level-1 pose iterations from the truth: %.2f mm with the face's view, %.2f mm with the box pyramid\n",
+              face, box);
+  EXPECT_LT(face, box / 3);
 }
 
 TEST_F(SolveFrameIct, ALightOnlyStageReachesTheTruthsLightInTwoIterations) {

@@ -70,6 +70,15 @@ struct PlateWindow {
 // The window `region` of `plate` (clipped to it), prefiltered into B-spline coefficients (mirror boundaries).
 PlateWindow make_plate_window(const Image& plate, const PixelRegion& region);
 
+// The window `region` (clipped to `coarse`) of pyramid level `level` ≥ 1 as the face sees it: `coarse` is that
+// level, whose pixels are box averages of 2^level × 2^level full-size pixels of `plate`. Where `covered` marks
+// some of a pixel's full-size pixels but not all (the face's silhouette, a lid over the eyeball), the pixel is
+// the average of the marked ones instead: the model is point-sampled, and the box would blend the face with
+// what lies beyond its edge (the background), which pulls the face inward, away from the camera. `covered`:
+// one flag per full-size pixel of `covered_region`, row-major. The pixels, not yet prefiltered.
+Image face_level_window(const Image& coarse, const Image& plate, int level, const PixelRegion& region,
+                        const std::vector<std::uint8_t>& covered, const PixelRegion& covered_region);
+
 // JᵀWJ (full symmetric, columns × columns, row-major), JᵀWr and the cost λΣρ(r) of one term on one frame.
 struct NormalEquations {
   int columns = 0;

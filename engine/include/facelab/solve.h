@@ -41,6 +41,13 @@ struct SolveStage {
 struct SolvePolicy {
   int keyframes = 4;                // keyframes chosen for pose and expression diversity
   int max_samples = 6000;           // photometric samples per frame and level (a grid over the face)
+  // At pyramid levels ≥ 1 the samples read the plate as the face sees it (linearize.h face_level_window), not
+  // the plain box pyramid, whose pixels at the face's silhouette blend in the background and pull the face away
+  // from the camera. It rasterises the face's window at full size on every draw, so it is done where that
+  // window holds at most this many pixels (0: never). Measured (docs/design.md §6): on the synthetic known actor
+  // the mean vertex error 0.75 → 0.67 mm, at no measurable cost at 640×480 (0.30–0.36 s per tracked frame); a
+  // 1080p face would go from 0.34 to 0.53 s per frame, so the default leaves it out there.
+  int face_levels_max_pixels = 250000;
   std::vector<SolveStage> stages;   // keyframe stages, in order
   SolveStage tracking;              // every frame from its neighbour
   bool per_frame_light = true;      // tracking frees a light per frame (else the keyframes' shared light)

@@ -117,6 +117,17 @@ DeviceRig::Grid DeviceRig::rasterise_grid(const Intrinsics& camera, const PixelR
   return grid;
 }
 
+std::vector<std::uint8_t> DeviceRig::coverage(const Intrinsics& camera, const PixelRegion& region) {
+  std::vector<std::uint8_t> covered(std::size_t(std::max(0L, region.pixel_count())), 0);
+  if (covered.empty()) return covered;
+  const Grid grid = rasterise_grid(camera, region, 1);
+  for (std::size_t i = 0; i < covered.size(); ++i) {
+    const std::int32_t t = grid.visibility.triangle[i];
+    covered[i] = t >= 0 && sampleable_[t];
+  }
+  return covered;
+}
+
 SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples,
                                        const std::vector<float>* occluder_depth) {
   SurfaceSamples samples;

@@ -104,6 +104,42 @@ PlateWindow make_plate_window(const Image& plate, const PixelRegion& region) {
   return w;
 }
 
+Image face_level_window(const Image& coarse, const Image& plate, int level, const PixelRegion& region,
+                        const std::vector<std::uint8_t>& covered, const PixelRegion& covered_region) {
+  if (level < 1) throw Error(ErrorKind::kUsage, "face_level_window is for pyramid levels >= 1, not " + std::to_string(level));
+  if (covered.size() != std::size_t(std::max(0L, covered_region.pixel_count())))
+    throw Error(ErrorKind::kUsage, "the coverage has " + std::to_string(covered.size()) + " flags for a region of " +
+                                       std::to_string(covered_region.pixel_count()) + " pixels");
+  const int x0 = std::clamp(region.x0, 0, coarse.width), x1 = std::clamp(region.x1, 0, coarse.width);
+  const int y0 = std::clamp(region.y0, 0, coarse.height), y1 = std::clamp(region.y1, 0, coarse.height);
+  const int step = 1 << level;
+  Image out;
+  out.width = std::max(1, x1 - x0);
+  out.height = std::max(1, y1 - y0);
+  out.rgb.assign(std::size_t(out.width) * out.height * 3, 0.0f);
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      float* o = out.pixel(x - x0, y - y0);
+      const float* box = coarse.pixel(x, y);
+      float sum[3] = {0, 0, 0};
+      int marked = 0, inside = 0;
+      for (int fy = y * step; fy < (y + 1) * step; ++fy)
+        for (int fx = x * step; fx < (x + 1) * step; ++fx) {
+          if (fx < covered_region.x0 || fx >= covered_region.x1 || fy < covered_region.y0 ||
+              fy >= covered_region.y1 || fx >= plate.width || fy >= plate.height)
+            continue;
+          ++inside;
+          if (!covered[std::size_t(fy - covered_region.y0) * covered_region.width() + (fx - covered_region.x0)])
+            continue;
+          const float* p = plate.pixel(fx, fy);
+          for (int c = 0; c < 3; ++c) sum[c] += p[c];
+          ++marked;
+        }
+      for (int c = 0; c < 3; ++c) o[c] = marked > 0 && marked < inside ? sum[c] / marked : box[c];
+    }
+  return out;
+}
+
 std::vector<int> SurfaceSamples::vertices(const std::vector<std::int32_t>& rig_triangles, int vertex_count) const {
   std::vector<std::uint8_t> read(vertex_count, 0);
   for (std::int32_t t : triangles)

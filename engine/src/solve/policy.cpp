@@ -74,12 +74,14 @@ SolvePolicy SolvePolicy::parse(const json::Value& solve, const std::string& file
   SolvePolicy p = defaults();
   if (solve.is_null()) return p;
   const json::Object o(solve, file, "solve");
-  o.warn_unknown({"keyframes", "max_samples", "stages", "tracking", "per_frame_light", "window",
+  o.warn_unknown({"keyframes", "max_samples", "face_levels_max_pixels", "stages", "tracking", "per_frame_light", "window",
                   "window_iterations", "albedo", "check_gradients", "terms", "checkpoint_every"});
   p.keyframes = o.get_or<int>("keyframes", p.keyframes);
   p.max_samples = o.get_or<int>("max_samples", p.max_samples);
   if (p.keyframes < 1) throw o.error("keyframes", "must be at least 1");
   if (p.max_samples < 100) throw o.error("max_samples", "must be at least 100");
+  p.face_levels_max_pixels = o.get_or<int>("face_levels_max_pixels", p.face_levels_max_pixels);
+  if (p.face_levels_max_pixels < 0) throw o.error("face_levels_max_pixels", "must not be negative (0: never)");
   const auto parse_stage = [&](const json::Object& s, SolveStage fallback) {
     s.warn_unknown({"name", "blocks", "iterations", "levels"});
     fallback.name = s.get_or<std::string>("name", fallback.name);

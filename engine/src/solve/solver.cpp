@@ -301,8 +301,19 @@ struct ActorSolver::Impl {
       s.samples = device.draw_samples(p.camera, policy.max_samples, in.occluders ? &occluders : nullptr);
       const PixelRegion wanted = device.sample_window(p.camera, 8);
       const PixelRegion& held = s.window_region;
-      if (wanted.pixel_count() <= 0 || wanted.x0 < held.x0 || wanted.y0 < held.y0 || wanted.x1 > held.x1 ||
-          wanted.y1 > held.y1) {
+      const int step = 1 << p.level;
+      const PixelRegion full{wanted.x0 * step, wanted.y0 * step, std::min(wanted.x1 * step, in.camera.width),
+                             std::min(wanted.y1 * step, in.camera.height)};
+      if (p.level > 0 && wanted.pixel_count() > 0 && full.pixel_count() <= policy.face_levels_max_pixels) {
+        // The face's own view of this level changes with every draw, so it is never kept.
+        Image pixels = face_level_window(plate_level(f.frame, p.level), plate_level(f.frame, 0), p.level, wanted,
+                                         device.coverage(in.camera, full), full);
+        s.window = make_plate_window(pixels, PixelRegion{0, 0, pixels.width, pixels.height});
+        s.window.x0 = std::max(0, wanted.x0);
+        s.window.y0 = std::max(0, wanted.y0);
+        s.window_region = PixelRegion{};
+      } else if (wanted.pixel_count() <= 0 || wanted.x0 < held.x0 || wanted.y0 < held.y0 || wanted.x1 > held.x1 ||
+                 wanted.y1 > held.y1) {
         // Grown to a grid of kWindowGrid pixels, so that the next draws of this frame, whose region moves with
         // the face by a few pixels, keep it rather than prefilter the plate again.
         constexpr int kWindowGrid = 32;

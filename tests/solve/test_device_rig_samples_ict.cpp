@@ -1,10 +1,11 @@
 // The surface samples DeviceRig draws for the solve (DESIGN.md §5 "Samples"): a grid of covered pixels anchored to
-// the plate, so that a face that moves by a pixel between two linearisations keeps sampling the same pixels.
+// the plate, so that a face that moves by a pixel between two linearisations keeps sampling the same pixels; and the full-size coverage that a coarse level's face view is built from.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <set>
 #include <utility>
@@ -83,6 +84,33 @@ TEST(DeviceRigSamples, ASparseGridIsRasterisedAtItsOwnPixelCentres) {
   std::printf("%d samples for a budget of %d, farthest %.4f px from its pixel's centre\n", samples.count(), budget,
               worst);
   EXPECT_LT(worst, 0.05);
+}
+
+// The coverage of a coarse level's face view: the pixels the face region shows, less those an occluder hides.
+TEST(DeviceRigSamples, CoverageIsTheFacesPixelsLessWhatAnOccluderHides) {
+  test::RenderedFrame frame;
+  frame.evaluate(frame.truth);
+  const PixelRegion region = frame.device->sample_window(frame.camera, 2);
+  const std::vector<std::uint8_t> covered = frame.device->coverage(frame.camera, region);
+  ASSERT_EQ(covered.size(), std::size_t(region.pixel_count()));
+  const long face = std::accumulate(covered.begin(), covered.end(), 0L);
+  EXPECT_GT(face, region.pixel_count() / 3);
+  EXPECT_LT(face, region.pixel_count());
+  // A holdout (depth 0) over the left half of the plate hides the face's pixels there, and only there.
+  const int mid = frame.camera.width / 2;
+  std::vector<float> occluder(std::size_t(frame.camera.width) * frame.camera.height,
+                              std::numeric_limits<float>::infinity());
+  for (int y = 0; y < frame.camera.height; ++y)
+    for (int x = 0; x < mid; ++x) occluder[std::size_t(y) * frame.camera.width + x] = 0.0f;
+  const std::vector<std::uint8_t> held_out = frame.device->coverage(frame.camera, region, &occluder);
+  long left = 0;
+  for (int y = region.y0; y < region.y1; ++y)
+    for (int x = region.x0; x < region.x1; ++x) {
+      const std::size_t i = std::size_t(y - region.y0) * region.width() + (x - region.x0);
+      left += x < mid && covered[i];
+      EXPECT_EQ(held_out[i], x < mid ? 0 : covered[i]) << x << ", " << y;
+    }
+  EXPECT_GT(left, 0) << "the holdout should cover some of the face";
 }
 
 }  // namespace

@@ -41,8 +41,10 @@ class DeviceRig {
   SurfaceSamples draw_samples(const Intrinsics& camera, int max_samples,
                               const std::vector<float>* occluder_depth = nullptr);
   // Which pixels of `region` (plate pixels of `camera`, row-major) the last evaluation's sample region shows:
-  // 1 where one of its triangles is the nearest at the pixel's centre. Every pixel is rasterised.
-  std::vector<std::uint8_t> coverage(const Intrinsics& camera, const PixelRegion& region);
+  // 1 where one of its triangles is the nearest at the pixel's centre and `occluder_depth` (as draw_samples
+  // takes it) puts nothing nearer. Every pixel is rasterised.
+  std::vector<std::uint8_t> coverage(const Intrinsics& camera, const PixelRegion& region,
+                                     const std::vector<float>* occluder_depth = nullptr);
   // The region of the plate the last evaluation's sample region covers, grown by `margin` pixels.
   PixelRegion sample_window(const Intrinsics& camera, int margin) const;
 

@@ -117,14 +117,21 @@ DeviceRig::Grid DeviceRig::rasterise_grid(const Intrinsics& camera, const PixelR
   return grid;
 }
 
-std::vector<std::uint8_t> DeviceRig::coverage(const Intrinsics& camera, const PixelRegion& region) {
+std::vector<std::uint8_t> DeviceRig::coverage(const Intrinsics& camera, const PixelRegion& region,
+                                               const std::vector<float>* occluder_depth) {
+  if (occluder_depth && occluder_depth->size() != std::size_t(camera.width) * camera.height)
+    throw Error(ErrorKind::kUsage, "the occluder depth is not " + std::to_string(camera.width) + "×" +
+                                       std::to_string(camera.height));
   std::vector<std::uint8_t> covered(std::size_t(std::max(0L, region.pixel_count())), 0);
   if (covered.empty()) return covered;
   const Grid grid = rasterise_grid(camera, region, 1);
-  for (std::size_t i = 0; i < covered.size(); ++i) {
-    const std::int32_t t = grid.visibility.triangle[i];
-    covered[i] = t >= 0 && sampleable_[t];
-  }
+  for (int y = region.y0; y < region.y1; ++y)
+    for (int x = region.x0; x < region.x1; ++x) {
+      const std::size_t i = std::size_t(y - region.y0) * region.width() + (x - region.x0);
+      const std::int32_t t = grid.visibility.triangle[i];
+      covered[i] = t >= 0 && sampleable_[t] &&
+                   !(occluder_depth && (*occluder_depth)[std::size_t(y) * camera.width + x] < grid.visibility.depth[i]);
+    }
   return covered;
 }
 

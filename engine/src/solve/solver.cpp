@@ -306,8 +306,11 @@ struct ActorSolver::Impl {
                              std::min(wanted.y1 * step, in.camera.height)};
       if (p.level > 0 && wanted.pixel_count() > 0 && full.pixel_count() <= policy.face_levels_max_pixels) {
         // The face's own view of this level changes with every draw, so it is never kept.
+        std::vector<float> full_occluders;
+        if (in.occluders) full_occluders = in.occluders(f.frame);
         Image pixels = face_level_window(plate_level(f.frame, p.level), plate_level(f.frame, 0), p.level, wanted,
-                                         device.coverage(in.camera, full), full);
+                                         device.coverage(in.camera, full, in.occluders ? &full_occluders : nullptr),
+                                         full);
         s.window = make_plate_window(pixels, PixelRegion{0, 0, pixels.width, pixels.height});
         s.window.x0 = std::max(0, wanted.x0);
         s.window.y0 = std::max(0, wanted.y0);

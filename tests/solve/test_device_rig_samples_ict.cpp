@@ -1,5 +1,6 @@
 // The surface samples DeviceRig draws for the solve (DESIGN.md §5 "Samples"): a grid of covered pixels anchored to
-// the plate, so that a face that moves by a pixel between two linearisations keeps sampling the same pixels; and the full-size coverage that a coarse level's face view is built from.
+// the plate, so that a face that moves by a pixel between two linearisations keeps sampling the same pixels; and
+// the full-size coverage that a coarse level's face view is built from.
 #include <gtest/gtest.h>
 
 #include <array>

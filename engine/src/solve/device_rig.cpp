@@ -81,6 +81,17 @@ PixelRegion DeviceRig::sample_window(const Intrinsics& camera, int margin) const
 
 namespace {
 
+void check_occluder_size(const Intrinsics& camera, const std::vector<float>* occluder_depth) {
+  if (occluder_depth && occluder_depth->size() != std::size_t(camera.width) * camera.height)
+    throw Error(ErrorKind::kUsage, "the occluder depth is not " + std::to_string(camera.width) + "×" +
+                                       std::to_string(camera.height));
+}
+
+// Whether something else (occluder_depth, camera-sized) is nearer than this rig's `depth` at plate pixel (x, y).
+bool occluded(const Intrinsics& camera, const std::vector<float>* occluder_depth, int x, int y, float depth) {
+  return occluder_depth && (*occluder_depth)[std::size_t(y) * camera.width + x] < depth;
+}
+
 // The plate pixels (x0 + i·stride, y0 + j·stride) as the pixels (i, j) of a camera: the same pinhole scaled by
 // 1/stride about the grid's first pixel centre, so that its pixel centres are the grid's.
 Intrinsics grid_camera(const Intrinsics& camera, int x0, int y0, int stride, int columns, int rows) {
@@ -119,9 +130,7 @@ DeviceRig::Grid DeviceRig::rasterise_grid(const Intrinsics& camera, const PixelR
 
 std::vector<std::uint8_t> DeviceRig::coverage(const Intrinsics& camera, const PixelRegion& region,
                                                const std::vector<float>* occluder_depth) {
-  if (occluder_depth && occluder_depth->size() != std::size_t(camera.width) * camera.height)
-    throw Error(ErrorKind::kUsage, "the occluder depth is not " + std::to_string(camera.width) + "×" +
-                                       std::to_string(camera.height));
+  check_occluder_size(camera, occluder_depth);
   std::vector<std::uint8_t> covered(std::size_t(std::max(0L, region.pixel_count())), 0);
   if (covered.empty()) return covered;
   const Grid grid = rasterise_grid(camera, region, 1);
@@ -129,8 +138,7 @@ std::vector<std::uint8_t> DeviceRig::coverage(const Intrinsics& camera, const Pi
     for (int x = region.x0; x < region.x1; ++x) {
       const std::size_t i = std::size_t(y - region.y0) * region.width() + (x - region.x0);
       const std::int32_t t = grid.visibility.triangle[i];
-      covered[i] = t >= 0 && sampleable_[t] &&
-                   !(occluder_depth && (*occluder_depth)[std::size_t(y) * camera.width + x] < grid.visibility.depth[i]);
+      covered[i] = t >= 0 && sampleable_[t] && !occluded(camera, occluder_depth, x, y, grid.visibility.depth[i]);
     }
   return covered;
 }
@@ -140,9 +148,7 @@ SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples
   SurfaceSamples samples;
   const PixelRegion region = sample_window(camera, 1);
   if (region.pixel_count() <= 0) return samples;
-  if (occluder_depth && occluder_depth->size() != std::size_t(camera.width) * camera.height)
-    throw Error(ErrorKind::kUsage, "the occluder depth is not " + std::to_string(camera.width) + "×" +
-                                       std::to_string(camera.height));
+  check_occluder_size(camera, occluder_depth);
   // The sample grid's stride takes at most max_samples of the covered pixels. Where the region holds many
   // times that, the covered pixels are counted on a probe grid of at least 4·max_samples points, and only the
   // sample grid is rasterised (a 1080p face: a ninth and a 36th of the pixels), not every pixel.
@@ -164,8 +170,7 @@ SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples
           const long i = long((y - grid.y0) / grid.stride) * grid.columns + (x - grid.x0) / grid.stride;
           const std::int32_t t = grid.visibility.triangle[i];
           if (t < 0 || !sampleable_[t]) continue;
-          if (occluder_depth && (*occluder_depth)[std::size_t(y) * camera.width + x] < grid.visibility.depth[i])
-            continue;
+          if (occluded(camera, occluder_depth, x, y, grid.visibility.depth[i])) continue;
           samples.triangles.push_back(t);
           samples.barycentrics.push_back(grid.visibility.barycentrics[2 * i]);
           samples.barycentrics.push_back(grid.visibility.barycentrics[2 * i + 1]);

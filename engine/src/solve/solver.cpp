@@ -178,8 +178,8 @@ struct ActorSolver::Impl {
     return plates.emplace(key, std::move(image)).first->second;
   }
 
-  std::vector<float> occluders_at(int frame, int level) {
-    std::vector<float> depth = in.occluders(frame);
+  // The other actors' depth (full size, in.occluders) at pyramid level `level`.
+  std::vector<float> occluders_at(std::vector<float> depth, int level) const {
     int w = in.camera.width, h = in.camera.height;
     for (int l = 0; l < level; ++l) {
       depth = downsample_depth(depth, w, h);
@@ -296,8 +296,10 @@ struct ActorSolver::Impl {
     const auto start = Clock::now();
     device.evaluate(coefficients(state, s.index), f.pose, p.camera);
     if (draw) {
-      std::vector<float> occluders;
-      if (in.occluders) occluders = occluders_at(f.frame, p.level);
+      // The other actors are rendered once per draw: the samples take their depth at this level, a coarse
+      // level's face view at full size.
+      std::vector<float> full_occluders, occluders;
+      if (in.occluders) full_occluders = in.occluders(f.frame), occluders = occluders_at(full_occluders, p.level);
       s.samples = device.draw_samples(p.camera, policy.max_samples, in.occluders ? &occluders : nullptr);
       const PixelRegion wanted = device.sample_window(p.camera, 8);
       const PixelRegion& held = s.window_region;
@@ -306,8 +308,6 @@ struct ActorSolver::Impl {
                              std::min(wanted.y1 * step, in.camera.height)};
       if (p.level > 0 && wanted.pixel_count() > 0 && full.pixel_count() <= policy.face_levels_max_pixels) {
         // The face's own view of this level changes with every draw, so it is never kept.
-        std::vector<float> full_occluders;
-        if (in.occluders) full_occluders = in.occluders(f.frame);
         Image pixels = face_level_window(plate_level(f.frame, p.level), plate_level(f.frame, 0), p.level, wanted,
                                          device.coverage(in.camera, full, in.occluders ? &full_occluders : nullptr),
                                          full);

@@ -27,6 +27,8 @@ facelab_add_test(test_solve_frame_ict SOURCES test_solve_frame_ict.cpp
 target_compile_definitions(test_solve_frame_ict PRIVATE FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins")
 add_dependencies(test_solve_frame_ict photometric)
 
+facelab_add_test(test_solve_stage_report SOURCES test_stage_report.cpp LIBS facelab_solve LABELS unit)
+
 facelab_add_test(test_solve_loss_host SOURCES test_loss_host.cpp LIBS facelab_solve LABELS unit)
 target_compile_definitions(test_solve_loss_host PRIVATE
   FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins" FACELAB_TEST_LOSSES="${_test_losses}")

@@ -98,16 +98,18 @@ TEST_F(SolveFrameIct, PhotometricAndSparsityBringAPerturbedFrameTowardTheTruth) 
   double translation = 0;
   for (int k = 0; k < 3; ++k)
     translation = std::max(translation, std::fabs(state.frames[0].pose.translation[k] - frame_.truth.pose.translation[k]));
-  std::printf("cost %.4g -> %.4g in %d iterations; rotation %.3f -> %.3f deg, translation %.3f cm, weight MAE %.4f -> %.4f\n",
-              r.cost_before, r.cost_after, r.iterations, rotation_before, rotation, translation, weights_before,
+  std::printf("cost at %s in %d iterations; rotation %.3f -> %.3f deg, translation %.3f cm, weight MAE %.4f -> %.4f\n",
+              r.level_costs().c_str(), r.iterations, rotation_before, rotation, translation, weights_before,
               weight_error(state));
-  // Measured (PoCL, 2 cores): cost 0.120 -> 0.0088 in 30 iterations, rotation 1.43 -> 0.13 deg, translation
-  // 0.013 cm, weight MAE 0.013 -> 0.014 (sparsity 0.002 on a single frame: the weights that barely change the
-  // image drift). The costs are the coarsest level's before and the finest's after, so their ratio moved when
-  // the coarse levels came to be read as the face sees them (before: 0.131 -> 0.0053, translation 0.05 cm). The
-  // cost bound is 1.5x the ratio now (0.074); the others are 1.5x what the code achieved when they were set
-  // (0.22 deg, 0.14 cm, 0.018).
-  EXPECT_LT(r.cost_after, 0.11 * r.cost_before);
+  // Measured (PoCL, 2 cores): cost at level 2: 0.120 -> 0.0135, level 1: 0.0133 -> 0.0110, level 0: 0.0145 ->
+  // 0.0088 in 30 iterations, rotation 1.43 -> 0.13 deg, translation 0.013 cm, weight MAE 0.013 -> 0.014 (sparsity
+  // 0.002 on a single frame: the weights that barely change the image drift). Every level lowers its own cost
+  // (costs do not compare across levels); the bounds are 1.5x the coarsest level's ratio (0.113) and the finest's
+  // (0.61), and 1.5x what the code achieved when they were set for the others (0.22 deg, 0.14 cm, 0.018).
+  ASSERT_EQ(r.levels.size(), 3u);
+  for (const LevelCost& l : r.levels) EXPECT_LT(l.after, l.before) << "level " << l.level;
+  EXPECT_LT(r.levels.front().after, 0.17 * r.levels.front().before);
+  EXPECT_LT(r.levels.back().after, 0.91 * r.levels.back().before);
   EXPECT_LT(rotation, 0.33);
   EXPECT_LT(translation, 0.2);
   EXPECT_LT(weight_error(state), 0.027);
@@ -129,10 +131,15 @@ TEST_F(SolveFrameIct, NanPlatePixelsAreLeftOutAndDoNotPoisonTheSolve) {
   ActorState state = start(1.0);
   const StageReport r = solver.track(state, 0);
   const double rotation = rotation_difference_deg(state.frames[0].pose, frame_.truth.pose);
-  std::printf("with a NaN hole: cost %.4g -> %.4g, rotation %.3f deg\n", r.cost_before, r.cost_after, rotation);
-  // Measured: cost 0.104 -> 0.0097 (a ratio of 0.093, coarsest level to finest), rotation 0.26 deg.
-  EXPECT_TRUE(std::isfinite(r.cost_after));
-  EXPECT_LT(r.cost_after, 0.14 * r.cost_before);
+  std::printf("with a NaN hole: cost at %s, rotation %.3f deg\n", r.level_costs().c_str(), rotation);
+  // Measured: cost at level 2: 0.104 -> 0.0132, level 1: 0.0138 -> 0.0101, level 0: 0.0126 -> 0.0097, rotation
+  // 0.26 deg. The coarsest level's bound is 1.5x its ratio (0.128).
+  ASSERT_EQ(r.levels.size(), 3u);
+  for (const LevelCost& l : r.levels) {
+    EXPECT_TRUE(std::isfinite(l.after)) << "level " << l.level;
+    EXPECT_LT(l.after, l.before) << "level " << l.level;
+  }
+  EXPECT_LT(r.levels.front().after, 0.19 * r.levels.front().before);
   EXPECT_LT(rotation, 0.5);
 }
 

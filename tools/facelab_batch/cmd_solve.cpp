@@ -379,9 +379,9 @@ int run_solve(const std::vector<std::string>& args, const GlobalOptions& global)
     const std::vector<StageReport> reports =
         solver.run(state, progress, [&](const ActorState& s) { write_checkpoint(out, spec, rig, s); });
     for (const StageReport& r : reports) {
-      std::cout << "  " << spec.name << ": " << std::left << std::setw(30) << r.name << std::right << " cost "
-                << std::setprecision(5) << r.cost_before << " -> " << r.cost_after << ", " << r.iterations
-                << " iterations, " << std::setprecision(3) << r.seconds << " s\n";
+      std::cout << "  " << spec.name << ": " << std::left << std::setw(30) << r.name << std::right << " cost at "
+                << r.level_costs() << ", " << r.iterations << " iterations, " << std::setprecision(3) << r.seconds
+                << " s\n";
       for (const std::string& line : r.gradient_checks) std::cout << "    gradient check: " << line << "\n";
     }
     // How much the solve explains beyond the landmark init: the photometric RMS in the face of the init's pose

@@ -91,12 +91,26 @@ struct ActorState {
   std::string stage;               // the last stage completed ("init", "keyframes:all", "tracking", "windows")
 };
 
+// A stage's cost at one pyramid level: at its first linearisation and after its last accepted step, summed over
+// the frames (tracking) or windows the stage ran. Costs compare within a level, not across levels: a coarse level
+// compares the model with a box-filtered plate, so its cost is not the finer level's.
+struct LevelCost {
+  int level = 0;
+  double before = 0, after = 0;
+  int iterations = 0;
+};
+
 struct StageReport {
   std::string name;
   int iterations = 0;
-  double cost_before = 0, cost_after = 0;
+  double cost_before = 0, cost_after = 0;  // the first level's before, the last level's after
+  std::vector<LevelCost> levels;           // in the order run, one per pyramid level
   double seconds = 0;
   std::vector<std::string> gradient_checks;  // "photometric pose rotation 2.1e-04", when asked
+  // Adds `other`'s iterations and costs, level by level (tracking and the windows sum their frames' reports).
+  void add(const StageReport& other);
+  // "level 1: 0.31 -> 0.12, level 0: 0.25 -> 0.2" (cost per 1000 residuals of the photometric term).
+  std::string level_costs() const;
 };
 
 // What the solve reads besides the state: the plates and, for the landmark term, each frame's landmarks.

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <unordered_map>
 
 #include "facelab/damped_step.h"
@@ -665,6 +667,9 @@ struct ActorSolver::Impl {
       Linearization lin = linearize(p, state, p.blocks.albedo);
       if (report.iterations == 0 && it == 0) report.cost_before = lin.cost;
       report.cost_after = lin.cost;
+      if (it == 0) report.levels.push_back({p.level, lin.cost, lin.cost, 0});
+      LevelCost& level = report.levels.back();
+      level.after = lin.cost;
       if (policy.check_gradients && it == 0) gradient_checks(p, state, report);
       const std::vector<double> x = gather(p, state);
       auto start = Clock::now();
@@ -691,6 +696,7 @@ struct ActorSolver::Impl {
         mu *= 6;
       }
       report.iterations++;
+      level.iterations++;
       log::debug("solve: LM level ", p.level, " iteration ", it, ": cost ", lin.cost, accepted ? " -> " : " (rejected) ",
                  trial_cost, " (the model predicted ", lin.cost - model_decrease, "), mu ", mu, ", ", n, " free of ",
                  p.columns, " columns, ", p.frames.front().samples.count(), " samples on the first frame");
@@ -699,7 +705,7 @@ struct ActorSolver::Impl {
       state.frames.swap(trial.frames);
       state.light = trial.light;
       state.identity = trial.identity;
-      report.cost_after = trial_cost;
+      report.cost_after = level.after = trial_cost;
       if (p.blocks.albedo && in.solve_albedo) update_albedo(state, lin.albedo);
       if (small && !p.blocks.albedo) break;
     }
@@ -859,6 +865,31 @@ void ActorSolver::choose_keyframes(ActorState& state) const {
   std::sort(state.keyframes.begin(), state.keyframes.end());
 }
 
+void StageReport::add(const StageReport& other) {
+  iterations += other.iterations;
+  cost_before += other.cost_before;
+  cost_after += other.cost_after;
+  for (const LevelCost& o : other.levels) {
+    auto same = std::find_if(levels.begin(), levels.end(), [&](const LevelCost& l) { return l.level == o.level; });
+    if (same == levels.end()) {
+      levels.push_back(o);
+      continue;
+    }
+    same->before += o.before;
+    same->after += o.after;
+    same->iterations += o.iterations;
+  }
+}
+
+std::string StageReport::level_costs() const {
+  std::ostringstream text;
+  text << std::setprecision(5);
+  for (std::size_t k = 0; k < levels.size(); ++k)
+    text << (k ? ", " : "") << "level " << levels[k].level << ": " << levels[k].before << " -> " << levels[k].after;
+  if (levels.empty()) text << "-";
+  return text.str();
+}
+
 StageReport ActorSolver::solve_keyframes(ActorState& state, const SolveStage& stage) {
   Impl& m = *impl_;
   StageReport report;
@@ -878,8 +909,8 @@ StageReport ActorSolver::solve_keyframes(ActorState& state, const SolveStage& st
     report = m.levenberg_marquardt(p, state, stage.iterations, report);
   }
   report.seconds = ms_since(start) / 1000;
-  log::info("solve: ", report.name, " (", stage.blocks.text(), ", ", state.keyframes.size(), " keyframes): cost ",
-            report.cost_before, " -> ", report.cost_after, " in ", report.iterations, " iterations, ", report.seconds, " s");
+  log::info("solve: ", report.name, " (", stage.blocks.text(), ", ", state.keyframes.size(), " keyframes): cost at ",
+            report.level_costs(), " in ", report.iterations, " iterations, ", report.seconds, " s");
   return report;
 }
 
@@ -976,10 +1007,7 @@ std::vector<StageReport> ActorSolver::run(ActorState& state, const std::function
     f.light = state.frames[from].light;
     try {
       m.choose_start(state, i, state.frames[from].weights);
-      const StageReport r = track(state, i);
-      tracking.iterations += r.iterations;
-      tracking.cost_before += r.cost_before;
-      tracking.cost_after += r.cost_after;
+      tracking.add(track(state, i));
     } catch (const Error& e) {
       state.frames[i].status = FrameStatus::kFailed;
       state.frames[i].reason = e.what();
@@ -996,8 +1024,8 @@ std::vector<StageReport> ActorSolver::run(ActorState& state, const std::function
   if (!past_keyframes || done > 0) {
     state.stage = "tracking";
     reports.push_back(tracking);
-    log::info("solve: tracking ", done, " frames: cost ", tracking.cost_before, " -> ", tracking.cost_after, " in ",
-              tracking.iterations, " iterations, ", tracking.seconds, " s");
+    log::info("solve: tracking ", done, " frames: cost at ", tracking.level_costs(), " in ", tracking.iterations,
+              " iterations, ", tracking.seconds, " s");
     if (checkpoint) checkpoint(state);
   }
   if (m.policy.window >= 2 && state.stage != "windows") {
@@ -1007,10 +1035,7 @@ std::vector<StageReport> ActorSolver::run(ActorState& state, const std::function
     const int step = std::max(1, m.policy.window / 2);
     for (int first = 0; first < static_cast<int>(state.frames.size()); first += step) {
       try {
-        const StageReport r = refine_window(state, first, m.policy.window);
-        windows.iterations += r.iterations;
-        windows.cost_before += r.cost_before;
-        windows.cost_after += r.cost_after;
+        windows.add(refine_window(state, first, m.policy.window));
       } catch (const Error& e) {
         log::warning("solve: window at frame ", state.frames[first].frame, " left as tracked: ", e.what());
       }
@@ -1019,8 +1044,8 @@ std::vector<StageReport> ActorSolver::run(ActorState& state, const std::function
     windows.seconds = ms_since(wstart) / 1000;
     state.stage = "windows";
     reports.push_back(windows);
-    log::info("solve: windows of ", m.policy.window, ": cost ", windows.cost_before, " -> ", windows.cost_after, " in ",
-              windows.iterations, " iterations, ", windows.seconds, " s");
+    log::info("solve: windows of ", m.policy.window, ": cost at ", windows.level_costs(), " in ", windows.iterations,
+              " iterations, ", windows.seconds, " s");
     if (checkpoint) checkpoint(state);
   }
   for (int i = 0; i < static_cast<int>(state.frames.size()); ++i)

@@ -18,15 +18,16 @@ from accuracy_checks import Report
 report = Report(sys.argv[1])
 init, solve, mean_identity = report.actor("init"), report.actor("solve"), report.actor("floor: mean identity")
 # Measured (AMD EPYC, 2 cores, PoCL): init 3.63 mm aligned, 3.88 px, 3.28 deg, MAE 0.094, 7.5 mm translation, 6.63 mm;
-# solve (closed-form albedo, coarse levels as the face sees them) 2.62 mm aligned, 2.17 px, 0.90 deg, MAE 0.024,
-# 2.7 mm translation, 3.53 mm in camera space (with the box pyramid: 2.53 mm, 2.21 px, 1.23 deg, MAE 0.021); the mean
-# identity at the true pose and weights 2.84 mm aligned.
+# solve (closed-form albedo, coarse levels as the face sees them, the bench's Huber scale 0.02 and sparsity 0.007)
+# 2.61 mm aligned, 2.30 px, 1.26 deg, MAE 0.022, 4.5 mm translation, 4.84 mm in camera space (with Huber 0.05 and
+# sparsity 0.01: 2.62 mm, 2.17 px, 0.90 deg, MAE 0.024, 2.7 mm translation); the mean identity at the true pose and
+# weights 2.84 mm aligned. The rotation bound is 1.5x 1.26 deg.
 report.improves(init, solve, ("aligned_mm", "reprojection_px", "rotation_deg"))
 print(f"aligned_mm: the mean identity at the true pose and weights {mean_identity['aligned_mm']:.4g}")
 if not solve["aligned_mm"] < mean_identity["aligned_mm"]:
     report.fail(f"aligned_mm: the solve ({solve['aligned_mm']:.4g}) does not beat the mean identity at the true pose "
                 f"and weights ({mean_identity['aligned_mm']:.4g}): the identity was not solved")
-report.within(init, solve, {"aligned_mm": 3.80, "reprojection_px": 3.32, "rotation_deg": 1.35, "weight_mae": 0.032})
+report.within(init, solve, {"aligned_mm": 3.80, "reprojection_px": 3.32, "rotation_deg": 1.9, "weight_mae": 0.032})
 print(f"depth/scale part: translation init {init['translation_mm']:.4g} mm, solve {solve['translation_mm']:.4g} mm; "
       f"camera-space error init {init['vertex_mm']:.4g} mm, solve {solve['vertex_mm']:.4g} mm (not bounded)")
 report.finish()

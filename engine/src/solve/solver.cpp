@@ -170,7 +170,10 @@ struct ActorSolver::Impl {
   const Image& plate_level(int frame, int level) {
     const auto key = std::make_pair(frame, level);
     if (auto it = plates.find(key); it != plates.end()) return it->second;
-    if (plates.size() > 24) plates.clear();
+    // Past 24 plates the other frames' are dropped, never this frame's: a caller holds two levels of one frame at
+    // once (a coarse level's face view reads the full-size plate beside it), and a map keeps the nodes it keeps.
+    if (plates.size() > 24)
+      for (auto it = plates.begin(); it != plates.end();) it = it->first.first == frame ? std::next(it) : plates.erase(it);
     Image image = level == 0 ? in.plate(frame) : downsample(plate_level(frame, level - 1));
     if (image.width != in.camera.pyramid_level(level).width || image.height != in.camera.pyramid_level(level).height)
       throw Error(ErrorKind::kValidation, "the plate is " + std::to_string(image.width) + "×" +

@@ -203,8 +203,10 @@ json::Value bench_keyframes(compute::Context& context, const PluginHost& host, c
   for (const SolveStage& stage : policy.stages) {
     const StageReport r = solver.solve_keyframes(state, stage);
     total += r.seconds;
-    stages.push_back({{"stage", r.name}, {"seconds", r.seconds}, {"iterations", r.iterations},
-                      {"cost_before", r.cost_before}, {"cost_after", r.cost_after}});
+    json::Value levels = json::Value::array();
+    for (const LevelCost& l : r.levels)
+      levels.push_back({{"level", l.level}, {"cost_before", l.before}, {"cost_after", l.after}, {"iterations", l.iterations}});
+    stages.push_back({{"stage", r.name}, {"seconds", r.seconds}, {"iterations", r.iterations}, {"levels", levels}});
   }
   return {{"frames", kKeyframes}, {"seconds", total}, {"stages", stages}};
 }

@@ -10,8 +10,6 @@ StageReport frame_report(double coarse_before, double coarse_after, double fine_
   r.name = "tracking";
   r.levels = {{1, coarse_before, coarse_after, 6}, {0, fine_before, fine_after, 4}};
   r.iterations = 10;
-  r.cost_before = coarse_before;
-  r.cost_after = fine_after;
   return r;
 }
 

@@ -103,8 +103,7 @@ struct LevelCost {
 struct StageReport {
   std::string name;
   int iterations = 0;
-  double cost_before = 0, cost_after = 0;  // the first level's before, the last level's after
-  std::vector<LevelCost> levels;           // in the order run, one per pyramid level
+  std::vector<LevelCost> levels;  // in the order run, one per pyramid level
   double seconds = 0;
   std::vector<std::string> gradient_checks;  // "photometric pose rotation 2.1e-04", when asked
   // Adds `other`'s iterations and costs, level by level (tracking and the windows sum their frames' reports).

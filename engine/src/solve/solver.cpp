@@ -668,8 +668,6 @@ struct ActorSolver::Impl {
     double mu = 1e-4;
     for (int it = 0; it < iterations; ++it) {
       Linearization lin = linearize(p, state, p.blocks.albedo);
-      if (report.iterations == 0 && it == 0) report.cost_before = lin.cost;
-      report.cost_after = lin.cost;
       if (it == 0) report.levels.push_back({p.level, lin.cost, lin.cost, 0});
       LevelCost& level = report.levels.back();
       level.after = lin.cost;
@@ -708,7 +706,7 @@ struct ActorSolver::Impl {
       state.frames.swap(trial.frames);
       state.light = trial.light;
       state.identity = trial.identity;
-      report.cost_after = level.after = trial_cost;
+      level.after = trial_cost;
       if (p.blocks.albedo && in.solve_albedo) update_albedo(state, lin.albedo);
       if (small && !p.blocks.albedo) break;
     }
@@ -870,8 +868,6 @@ void ActorSolver::choose_keyframes(ActorState& state) const {
 
 void StageReport::add(const StageReport& other) {
   iterations += other.iterations;
-  cost_before += other.cost_before;
-  cost_after += other.cost_after;
   for (const LevelCost& o : other.levels) {
     auto same = std::find_if(levels.begin(), levels.end(), [&](const LevelCost& l) { return l.level == o.level; });
     if (same == levels.end()) {

@@ -71,5 +71,23 @@ TEST(LossHost, ATermsWeightAndRobustLossComeFromItsConfig) {
   EXPECT_EQ(e.key_name(), "solve.terms.photometric.robust.kind");
 }
 
+TEST(LossHost, ALevelWeightReplacesTheWeightAtItsPyramidLevelOnly) {
+  const PluginHost host({FACELAB_TEST_PLUGIN_DIR});
+  const LossTerm term(host, "landmarks", json::Value::parse(R"({"weight": 2.0, "level_weights": [0.5, 1.5]})"));
+  EXPECT_EQ(term.weight(0), 0.5);
+  EXPECT_EQ(term.weight(1), 1.5);
+  EXPECT_EQ(term.weight(2), 2.0);
+  EXPECT_EQ(term.weight(), 2.0);
+}
+
+TEST(LossHost, ANegativeLevelWeightIsRefusedWithItsKey) {
+  const PluginHost host({FACELAB_TEST_PLUGIN_DIR});
+  const Error e = test::capture_error([&] {
+    LossTerm bad(host, "landmarks", json::Value::parse(R"({"level_weights": [0.1, -1]})"), "shot.json",
+                 "solve.terms.landmarks");
+  });
+  EXPECT_EQ(e.key_name(), "solve.terms.landmarks.level_weights");
+}
+
 }  // namespace
 }  // namespace facelab

@@ -14,16 +14,14 @@ import sys
 from accuracy_checks import Report
 report = Report(sys.argv[1])
 init, solve = report.actor("init"), report.actor("solve")
-# Measured (AMD EPYC, 2 cores, PoCL): init 3.22 px, 3.62 deg, MAE 0.116, 1.04 mm aligned, 6.84 mm; solve 0.47 px,
-# 0.30 deg, MAE 0.019, 0.33 mm aligned, 1.06 mm in camera space (0.96 mm of it the translation, mostly depth), 2.29
-# active weights against the truth's 3.17 (ratio 1.38), with the photometric Huber scale 0.02 and sparsity 0.007
-# that the path-traced bench chose (docs/formats.md "Solve policy"; with 0.05 and 0.01: 0.40 px, 0.19 deg, MAE
-# 0.020, 0.39 mm aligned, 1.13 mm). The rotation bound is 1.5x 0.30 deg, the camera-space bound 1.5x 1.04 mm; the
-# others were set at 1.5x the figures before the coarse levels were read as the face sees them (0.38 px, 0.36 mm,
-# MAE 0.019), which these still pass.
+# Measured (AMD EPYC, 2 cores, PoCL): init 3.21 px, 3.62 deg, MAE 0.116, 1.04 mm aligned, 6.83 mm; solve 0.36 px,
+# 0.23 deg, MAE 0.019, 0.33 mm aligned, 1.00 mm in camera space (0.86 mm of it the translation, mostly depth), 2.08
+# active weights against the truth's 3.17 (ratio 1.52), with the landmarks at a tenth of their weight at full size
+# (docs/formats.md "Solve policy"; with one weight at every level: 0.47 px, 0.30 deg, MAE 0.019, 0.33 mm aligned,
+# 1.06 mm, ratio 1.38). The bounds are 1.5x these figures; the weight MAE's 1.5x 0.019.
 report.improves(init, solve, ("reprojection_px", "rotation_deg", "weight_mae"))
-report.within(init, solve, {"reprojection_px": 0.57, "rotation_deg": 0.45, "weight_mae": 0.028, "aligned_mm": 0.54,
-                            "vertex_mm": 1.56})
+report.within(init, solve, {"reprojection_px": 0.54, "rotation_deg": 0.35, "weight_mae": 0.028, "aligned_mm": 0.5,
+                            "vertex_mm": 1.5})
 ratio = max(solve["active"], solve["active_truth"]) / max(min(solve["active"], solve["active_truth"]), 1e-9)
 print(f"active weights: solve {solve['active']:.3g}, truth {solve['active_truth']:.3g} (ratio {ratio:.3g}, bound 2.1)")
 if not ratio <= 2.1:

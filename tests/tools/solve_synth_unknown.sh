@@ -21,7 +21,8 @@ init, solve, mean_identity = report.actor("init"), report.actor("solve"), report
 # solve (closed-form albedo, coarse levels as the face sees them, the bench's Huber scale 0.02 and sparsity 0.007)
 # 2.61 mm aligned, 2.30 px, 1.26 deg, MAE 0.022, 4.5 mm translation, 4.84 mm in camera space (with Huber 0.05 and
 # sparsity 0.01: 2.62 mm, 2.17 px, 0.90 deg, MAE 0.024, 2.7 mm translation); the mean identity at the true pose and
-# weights 2.84 mm aligned. The rotation bound is 1.5x 1.26 deg.
+# weights 2.84 mm aligned. The rotation bound is 1.5x 1.26 deg. With the landmarks at a tenth of their weight at
+# full size: 2.55 mm aligned, 2.21 px, 1.19 deg, MAE 0.023, 3.7 mm translation, 4.05 mm in camera space.
 report.improves(init, solve, ("aligned_mm", "reprojection_px", "rotation_deg"))
 print(f"aligned_mm: the mean identity at the true pose and weights {mean_identity['aligned_mm']:.4g}")
 if not solve["aligned_mm"] < mean_identity["aligned_mm"]:

@@ -155,9 +155,13 @@ class DeviceTermKernel {
   void set_samples(const SurfaceSamples& samples, const std::vector<std::int32_t>& triangles, int vertex_count);
   void set_plate(const PlateWindow& plate);
 
-  // The term's λ is multiplied by `scale` on the device (the solve normalises the photometric term per
-  // residual count, so that its weight means the same at every pyramid level and resolution).
-  void set_weight_scale(double scale) { weight_scale_ = scale; }
+  // The term's λ at pyramid `level` (LossTerm::weight) is multiplied by `scale` on the device (the solve
+  // normalises the photometric term per residual count, so that its weight means the same at every pyramid level
+  // and resolution).
+  void set_weight_scale(double scale, int level = 0) {
+    weight_scale_ = scale;
+    level_ = level;
+  }
 
   NormalEquations linearize(const DeviceFrameInputs& frame, const ColumnTable& columns);
   NormalEquations cost(const DeviceFrameInputs& frame);  // cost and residual count only
@@ -195,6 +199,7 @@ class DeviceTermKernel {
   std::array<int, 4> window_{};
   int vertex_count_ = 0;
   double weight_scale_ = 1.0;
+  int level_ = 0;
   double last_kernel_ms_ = 0;
 };
 

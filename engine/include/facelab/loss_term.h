@@ -27,8 +27,8 @@ struct RobustLoss {
 
 class LossTerm {
  public:
-  // `config`: the term's object in the policy; its `weight` (λ, default 1) and `robust` are read here, the whole
-  // object goes to the plugin. Error(kPlugin) with the plugin's text when create fails.
+  // `config`: the term's object in the policy; its `weight` (λ, default 1), `level_weights` and `robust` are read
+  // here, the whole object goes to the plugin. Error(kPlugin) with the plugin's text when create fails.
   LossTerm(const PluginHost& host, const std::string& name, const json::Value& config = json::Value::object(),
            const std::string& config_file = {}, const std::string& config_key = {});
   ~LossTerm();
@@ -42,6 +42,11 @@ class LossTerm {
   bool device() const { return info_.device; }
   bool touches(std::uint32_t block_kind) const { return (info_.blocks & block_kind) != 0; }
   double weight() const { return weight_; }
+  // λ at pyramid level `level` (0 = full size): `level_weights[level]` where the config lists one, else `weight`.
+  // A term can then steer the coarse levels, where the image's basin is wide, and leave the finest to the others.
+  double weight(int level) const {
+    return level >= 0 && level < static_cast<int>(level_weights_.size()) ? level_weights_[level] : weight_;
+  }
   const RobustLoss& robust() const { return robust_; }
 
   // Device terms: the OpenCL C source of <name>_sample, its symbol, the parameters it gets, and the same
@@ -62,6 +67,7 @@ class LossTerm {
   const facelab_loss_term* descriptor_ = nullptr;
   void* instance_ = nullptr;
   double weight_ = 1.0;
+  std::vector<double> level_weights_;
   RobustLoss robust_;
 };
 

@@ -65,7 +65,7 @@ class TwinCost {
       else
         sum += 0.5 * double(v) * v;
     }
-    return term_.weight() * sum;
+    return term_.weight(0) * sum;
   }
 
   NormalEquations linearize(const FrameParameters& p, const FrameColumns& layout) const {

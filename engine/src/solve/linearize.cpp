@@ -409,7 +409,7 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   kernel.setArg(arg++, cl_int4{{window_[0], window_[1], window_[2], window_[3]}});
   kernel.setArg(arg++, static_cast<int>(robust.kind));
   kernel.setArg(arg++, static_cast<float>(robust.scale));
-  kernel.setArg(arg++, static_cast<float>(term_.weight() * weight_scale_));
+  kernel.setArg(arg++, static_cast<float>(term_.weight(level_) * weight_scale_));
   kernel.setArg(arg++, partial_hessian_);
   kernel.setArg(arg++, partial_gradient_);
   kernel.setArg(arg++, partial_cost_);
@@ -474,7 +474,7 @@ NormalEquations DeviceTermKernel::cost(const DeviceFrameInputs& frame) {
   cost_kernel_.setArg(arg++, cl_int4{{window_[0], window_[1], window_[2], window_[3]}});
   cost_kernel_.setArg(arg++, static_cast<int>(robust.kind));
   cost_kernel_.setArg(arg++, static_cast<float>(robust.scale));
-  cost_kernel_.setArg(arg++, static_cast<float>(term_.weight() * weight_scale_));
+  cost_kernel_.setArg(arg++, static_cast<float>(term_.weight(level_) * weight_scale_));
   cost_kernel_.setArg(arg++, partial_cost_);
   cl::Event event;
   compute::check(queue.enqueueNDRangeKernel(cost_kernel_, cl::NullRange, cl::NDRange(std::size_t(groups) * group_size_),
@@ -554,7 +554,7 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
   if (albedo_gradient) albedo_gradient->assign(6 * std::size_t(vertex_count), 0.0f);
   const RobustLoss& robust = term.robust();
   const int kind = static_cast<int>(robust.kind);
-  const float scale = static_cast<float>(robust.scale), lambda = static_cast<float>(term.weight());
+  const float scale = static_cast<float>(robust.scale), lambda = static_cast<float>(term.weight(0));
   std::vector<double> row(columns);
   for (int s = 0; s < samples.count(); ++s) {
     facelab_sample sample;

@@ -36,6 +36,9 @@ LossTerm::LossTerm(const PluginHost& host, const std::string& name, const json::
   const json::Object view(object, config_file, config_key);
   weight_ = view.get_or<double>("weight", 1.0);
   if (!(weight_ >= 0)) throw view.error("weight", "must not be negative");
+  level_weights_ = view.get_or<std::vector<double>>("level_weights", {});
+  for (double w : level_weights_)
+    if (!(w >= 0)) throw view.error("level_weights", "every level's weight must be a number >= 0");
   robust_ = RobustLoss::parse(view.has("robust") ? view.raw("robust") : json::Value(), config_file,
                               view.key_path("robust"));
   const std::string text = object.dump();
@@ -56,6 +59,7 @@ LossTerm::LossTerm(LossTerm&& other) noexcept
       descriptor_(std::exchange(other.descriptor_, nullptr)),
       instance_(std::exchange(other.instance_, nullptr)),
       weight_(other.weight_),
+      level_weights_(std::move(other.level_weights_)),
       robust_(other.robust_) {}
 
 LossTerm& LossTerm::operator=(LossTerm&& other) noexcept {
@@ -65,6 +69,7 @@ LossTerm& LossTerm::operator=(LossTerm&& other) noexcept {
     descriptor_ = std::exchange(other.descriptor_, nullptr);
     instance_ = std::exchange(other.instance_, nullptr);
     weight_ = other.weight_;
+    level_weights_ = std::move(other.level_weights_);
     robust_ = other.robust_;
   }
   return *this;

@@ -59,12 +59,14 @@ SolvePolicy SolvePolicy::defaults() {
   StageBlocks tracking = light_pose_weights;
   p.tracking = stage("tracking", tracking, 6, {1, 0});
   // Constants chosen on synthetic shots (640×480, tests/solve): the photometric weight is per 1000 residuals,
-  // the landmarks' per point in units of sigma_px, so the image decides once it is close. The photometric Huber
-  // scale was chosen on the path-traced bench (docs/formats.md "Solve policy"), whose plates this image model
-  // does not make.
+  // the landmarks' per point in units of sigma_px, so the image decides once it is close; at full size the
+  // landmarks weigh a tenth, since there the detector's bias is larger than the image's (docs/formats.md).
+  // The photometric Huber scale was chosen on the path-traced bench (docs/formats.md "Solve policy"), whose
+  // plates this image model does not make.
   p.terms = json::Value::parse(R"({
     "photometric": {"weight": 1.0, "robust": {"kind": "huber", "scale": 0.02}},
-    "landmarks": {"weight": 0.00005, "sigma_px": 3.0, "min_confidence": 0.3, "robust": {"kind": "huber", "scale": 2.0}},
+    "landmarks": {"weight": 0.00005, "level_weights": [0.000005], "sigma_px": 3.0, "min_confidence": 0.3,
+                  "robust": {"kind": "huber", "scale": 2.0}},
     "sparsity": {"weight": 0.007, "epsilon": 0.02},
     "priors": {"identity": 0.002, "light": 0.001, "light_change": 0.05},
     "temporal": {"pose": 2.0, "weights": 0.2}

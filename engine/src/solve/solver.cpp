@@ -343,13 +343,13 @@ struct ActorSolver::Impl {
 
   // Uploads a slot's frozen samples and plate window into a kernel, unless it holds them already: a one-frame
   // problem's cost evaluations then reuse what its linearisation loaded (the gather lists are built on upload).
-  void load_samples(DeviceTermKernel& kernel, const FrameSlot& s) {
+  void load_samples(DeviceTermKernel& kernel, const FrameSlot& s, int level) {
     long& loaded = loaded_generation[&kernel];
     if (loaded == s.generation) return;
     loaded = s.generation;
     kernel.set_samples(s.samples, rig.triangles, rig.vertex_count);
     kernel.set_plate(s.window);
-    kernel.set_weight_scale(s.weight_scale);
+    kernel.set_weight_scale(s.weight_scale, level);
   }
 
   // ---- host terms: the problem as plugin/loss.h shows it ----
@@ -541,9 +541,9 @@ struct ActorSolver::Impl {
         if (robust.kind == RobustLoss::Kind::kHuber && a > s) rho = s * (a - 0.5 * s), w = s / a;
         if (robust.kind == RobustLoss::Kind::kCauchy)
           rho = 0.5 * s * s * std::log1p(r[i] * r[i] / (s * s)), w = 1 / (1 + r[i] * r[i] / (s * s));
-        cost += term->weight() * rho;
+        cost += term->weight(p.level) * rho;
         if (!lin) continue;
-        const double lw = term->weight() * w;
+        const double lw = term->weight(p.level) * w;
         const double* row = j.data() + std::size_t(i) * p.columns;
         for (int a1 = 0; a1 < p.columns; ++a1) {
           if (row[a1] == 0) continue;
@@ -574,7 +574,7 @@ struct ActorSolver::Impl {
       for (std::size_t t = 0; t < kernels.size(); ++t) {
         DeviceTermKernel& kernel = *kernels[t];
         const auto start = Clock::now();
-        load_samples(kernel, s);
+        load_samples(kernel, s, p.level);
         const NormalEquations eq = kernel.linearize(inputs, table);
         timings.linearize_ms += kernel.last_kernel_ms();
         timings.reduction_ms += ms_since(start) - kernel.last_kernel_ms();
@@ -608,7 +608,7 @@ struct ActorSolver::Impl {
     for (FrameSlot& s : p.frames) {
       prepare_frame(p, s, state, false);
       for (auto& kernel : kernels) {
-        load_samples(*kernel, s);
+        load_samples(*kernel, s, p.level);
         total += kernel->cost(device.inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index))).cost;
       }
     }

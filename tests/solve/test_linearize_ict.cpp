@@ -168,16 +168,12 @@ TEST_F(LinearizeIct, CostKernelEqualsTheLinearisationsCost) {
 TEST_F(LinearizeIct, TheKernelWeighsItsSamplesByTheTermsWeightAtTheLevelItIsGiven) {
   const LossTerm term(host_, "photometric", json::Value::parse(R"({"weight": 1.0, "level_weights": [1.0, 0.25]})"));
   DeviceTermKernel kernel(frame_.context, term);
-  kernel.set_samples(samples_, frame_.rig->triangles, frame_.rig->vertex_count);
-  kernel.set_plate(window_);
   FrameColumns layout;
   layout.expression_count = frame_.rig->expression_count();
-  const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
-  const auto in = frame_.device->linearization_inputs(state_.pose, frame_.camera, state_.light, table);
   kernel.set_weight_scale(2.0, 0);
-  const NormalEquations full = kernel.linearize(in, table);
+  const NormalEquations full = linearize(kernel, layout);
   kernel.set_weight_scale(2.0, 1);
-  const NormalEquations quarter = kernel.linearize(in, table);
+  const NormalEquations quarter = linearize(kernel, layout);
   ASSERT_GT(full.cost, 0);
   EXPECT_NEAR(quarter.cost, 0.25 * full.cost, 1e-5 * full.cost);
   EXPECT_NEAR(quarter.gradient[0], 0.25 * full.gradient[0], 1e-5 * std::abs(full.gradient[0]) + 1e-12);

@@ -85,7 +85,13 @@ set_tests_properties(cli.known_actor_shot PROPERTIES LABELS "rig;integration" FI
   FIXTURES_SETUP known_actor_shot)
 facelab_cli_test(cli.landmarks_init_keeps_a_known_identity 0 "keyframes solved .*identity given"
   "rig;integration" landmarks ${_init}/known_actor.json --plugin dlib68 --out ${_init}/known --init --no-overlays)
-set_tests_properties(cli.landmarks_init_keeps_a_known_identity PROPERTIES FIXTURES_REQUIRED known_actor_shot)
+set_tests_properties(cli.landmarks_init_keeps_a_known_identity PROPERTIES FIXTURES_REQUIRED known_actor_shot
+  FIXTURES_SETUP known_actor_init)
+# The synthetic truth draws every mode of the rig's identity, twice the solver's: the solve keeps them all.
+add_test(NAME cli.solve_keeps_every_mode_of_a_known_identity
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_known_identity.sh $<TARGET_FILE:facelab_batch> ${_init})
+set_tests_properties(cli.solve_keeps_every_mode_of_a_known_identity PROPERTIES LABELS "rig;integration"
+  FIXTURES_REQUIRED known_actor_init ENVIRONMENT "${FACELAB_TEST_ENVIRONMENT}")
 
 # The solve: its refusals, then the whole policy on the init's synthetic shot (4 frames, 320x240, dlib68 init),
 # and on the two-actor shot, each actor in its own region.

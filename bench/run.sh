@@ -92,6 +92,19 @@ json.dump(d, open(sys.argv[3], "w"), indent=2)' "$case_dir/shot.json" "$term" "$
         solutions+=("facelab-no_$term=$out/solve-no_$term/solution.json")
         timing+=(--seconds "facelab-no_$term=$(seconds "$t4" "$t5" "$frames")")
       done
+      # The same actor known: its truth's identity (all the rig's modes) and albedo given, the landmark init and
+      # the solve made again for it, so the known-actor figures are judged on plates FaceLab did not render too.
+      tests/tools/with_known_identity.sh "$case_dir/shot.json" gt.json "$case_dir/shot.known.json"
+      echo "== $name: solve as a known actor"
+      t6=$(date +%s.%N)
+      nice -n 10 "$batch" landmarks "$case_dir/shot.known.json" --plugin mediapipe478 --init --embedding "$embedding" \
+        --out "$out/landmarks-known" --no-overlays > "$out/landmarks-known.log" 2>&1 \
+        || { tail -n 5 "$out/landmarks-known.log"; exit 1; }
+      nice -n 10 "$batch" solve "$case_dir/shot.known.json" --init "$out/landmarks-known/init.json" --out "$out/solve-known" \
+        > "$out/solve-known.log" 2>&1 || { tail -n 5 "$out/solve-known.log"; exit 1; }
+      t7=$(date +%s.%N)
+      solutions+=("facelab-known=$out/solve-known/solution.json")
+      timing+=(--seconds "facelab-known=$(seconds "$t6" "$t7" "$frames")")
     fi
   fi
   echo "== $name: peer"

@@ -314,8 +314,10 @@ def main():
     else:
         md += ["Stage ablations: `init` is the landmark init alone; on frontal and profile, `facelab-no_sparsity` "
                "and `facelab-no_temporal` are the same solve with that term dropped (the shot's "
-               "`solve.terms.<term>` set to null). The ablation without Embree visibility (back-face culling "
-               "instead) needs a solve switch that does not exist yet.", ""]
+               "`solve.terms.<term>` set to null); `facelab-known` is the same actor solved as a known one (its "
+               "truth's identity of every mode and albedo given, with a landmark init of its own). The ablation "
+               "without Embree visibility (back-face culling instead) needs a solve switch that does not exist "
+               "yet.", ""]
     md += md_cases
     md += ["## Error on the face", "", f"![heat-map]({stem}/heat-map.png)", ""]
     if sheet:

@@ -46,6 +46,14 @@ TEST(TinyRig, LoadsCountsAndNames) {
   EXPECT_EQ(rig.expression_index("frown"), -1);
 }
 
+TEST(TinyRig, ASolveUsesTheSolverModesAndAKnownIdentityKeepsItsOwnUpToTheRigs) {
+  test::TinyRig tiny(test::scratch_dir());
+  const Rig rig = load_rig(tiny.write(), uncached());
+  EXPECT_EQ(rig.solve_identity_modes(), 1);
+  EXPECT_EQ(rig.solve_identity_modes(2), 2);
+  EXPECT_EQ(rig.solve_identity_modes(5), 2);
+}
+
 TEST(TinyRig, QuadsSplitAlongTheirFirstCornerAndTrianglesStay) {
   test::TinyRig tiny(test::scratch_dir());
   const Rig rig = load_rig(tiny.write(), uncached());

@@ -292,10 +292,8 @@ int run_solve(const std::vector<std::string>& args, const GlobalOptions& global)
     if (!start) throw Error(ErrorKind::kValidation, "the init has no actor " + spec.name).file(init_file.string());
     const Rig all = load_rig(spec.rig);
     RigLoadOptions load;
-    // A solved identity gets the rig's solver modes; a known one keeps every mode it has (the init loaded as many).
-    load.identity_modes = std::min(all.identity_solver_modes, all.identity_count());
-    if (spec.identity != "unknown")
-      load.identity_modes = std::clamp(static_cast<int>(start->identity.size()), load.identity_modes, all.identity_count());
+    // A known identity keeps every mode the init gave it.
+    load.identity_modes = all.solve_identity_modes(spec.identity != "unknown" ? start->identity.size() : 0);
     const Rig rig = load.identity_modes == all.identity_count() ? all : load_rig(spec.rig, load);
     if (start->expressions != rig.expression_names)
       throw Error(ErrorKind::kValidation, "the init's expressions are not the rig's").file(init_file.string())

@@ -121,16 +121,13 @@ LandmarkInitStage::LandmarkInitStage(const Shot& shot, const LandmarkDetectorInf
     // The identity modes the init uses are those the solution stores, and its rig_hash covers exactly the
     // modes loaded: load as many as render_review will (the identity's length).
     Rig all = load_rig(spec.rig);
-    int modes = std::min(all.identity_solver_modes, all.identity_count());
-    if (actor->known_identity) {
-      if (static_cast<int>(actor->known_identity->size()) > all.identity_count())
-        throw Error(ErrorKind::kValidation, "actor '" + spec.name + "' has " +
-                                                std::to_string(actor->known_identity->size()) +
-                                                " identity weights, its rig " + std::to_string(all.identity_count()) +
-                                                " modes")
-            .file(spec.identity).key("actors.identity");
-      modes = std::max<int>(modes, actor->known_identity->size());
-    }
+    if (actor->known_identity && static_cast<int>(actor->known_identity->size()) > all.identity_count())
+      throw Error(ErrorKind::kValidation, "actor '" + spec.name + "' has " +
+                                              std::to_string(actor->known_identity->size()) +
+                                              " identity weights, its rig " + std::to_string(all.identity_count()) +
+                                              " modes")
+          .file(spec.identity).key("actors.identity");
+    const int modes = all.solve_identity_modes(actor->known_identity ? actor->known_identity->size() : 0);
     RigLoadOptions load;
     load.identity_modes = modes;
     actor->rig = modes == all.identity_count() ? std::move(all) : load_rig(spec.rig, load);

@@ -57,6 +57,9 @@ struct Rig {
   std::string content_hash;
 
   int expression_index(const std::string& name) const;  // -1 when absent
+  // Identity modes a solve works with: the solver's, or all of a known identity's `known` weights when it has
+  // more (up to the modes this rig holds): a known identity has no columns, so it is never cut.
+  int solve_identity_modes(std::size_t known = 0) const;
   const RigRegion& region(const std::string& name) const;  // throws Error(kValidation) naming the rig
 };
 

@@ -379,6 +379,11 @@ Rig load(const fs::path& rig_json, const RigLoadOptions& options, CachePolicy po
 
 }  // namespace
 
+int Rig::solve_identity_modes(std::size_t known) const {
+  const int solver = identity_solver_modes > 0 ? std::min(identity_solver_modes, identity_count()) : identity_count();
+  return std::clamp(static_cast<int>(known), solver, identity_count());
+}
+
 int Rig::expression_index(const std::string& name) const {
   const auto it = std::find(expression_names.begin(), expression_names.end(), name);
   return it == expression_names.end() ? -1 : static_cast<int>(it - expression_names.begin());

@@ -87,19 +87,11 @@ struct Linearization {
   std::vector<float> albedo;  // 6 per vertex, summed over the frames
 };
 
-// The identity modes the solve evaluates: the rig's solver modes for an identity it solves, every loaded mode
-// for a known one (it has no columns, so its modes cost one rig evaluation each, not a solve).
-int identity_modes(const Rig& rig, bool solve_identity) {
-  const int solver = rig.identity_solver_modes > 0 ? std::min(rig.identity_solver_modes, rig.identity_count())
-                                                   : rig.identity_count();
-  return solve_identity ? solver : rig.identity_count();
-}
-
 }  // namespace
 
 struct ActorSolver::Impl {
   Impl(compute::Context& c, const PluginHost& plugins, const SolvePolicy& p, ActorInputs i)
-      : context(c), policy(p), in(std::move(i)), rig(*in.rig), modes(identity_modes(rig, in.solve_identity)),
+      : context(c), policy(p), in(std::move(i)), rig(*in.rig), modes(in.solve_identity ? rig.solve_identity_modes() : rig.identity_count()),
         coupling(WeightCoupling::of(rig.expression_names)), device(c, rig, modes) {
     for (auto it = policy.terms.begin(); it != policy.terms.end(); ++it) {
       auto term = std::make_unique<LossTerm>(plugins, it.key(), it.value(), "", "solve.terms." + it.key());

@@ -341,6 +341,7 @@ def make_case(name, case, args):
     for actor in shot["actors"]:
         actor["rig"] = str(rig_json)
         actor["landmarks"] = {"plugin": "mediapipe478"}
+        actor.pop("specular", None)  # synth's Lambertian skin: the solve's default lobe is what it should meet
         verts, _, fr = per_actor[actor["name"]]
         hint = actor["hint"]["frame"] if "hint" in actor else fr[0]
         uv = project(verts[fr.index(hint)][ibug].astype(np.float64), camera)

@@ -93,7 +93,7 @@ Scene render_scene(compute::Context& context, const Rig& rig, const std::vector<
     RigCoefficients c;
     c.expressions.assign(scene.truth.back().weights.begin(), scene.truth.back().weights.end());
     c.identity.assign(identity.begin(), identity.end());
-    renderer.render(c, scene.truth.back().pose, scene.camera, light);
+    renderer.render(c, scene.truth.back().pose, scene.camera, light, 1.0f);  // the solve's default skin
     Image plate = synthetic_background(width, height);
     composite(renderer.shaded(), plate);
     add_sensor_noise(plate, 0.005, 11, i + 1);

@@ -43,11 +43,13 @@
 #define FL_ROBUST_HUBER 1
 #define FL_ROBUST_CAUCHY 2
 
-/* The frame's constants: pose rows [R | t] (12), J_l (9, row-major), camera fx, fy, cx, cy, k1, k2 (6). */
+/* The frame's constants: pose rows [R | t] (12), J_l (9, row-major), camera fx, fy, cx, cy, k1, k2 (6), the actor's
+   specular scale (1). */
 #define FL_FRAME_POSE 0
 #define FL_FRAME_JL 12
 #define FL_FRAME_CAMERA 21
-#define FL_FRAME_FLOATS 27
+#define FL_FRAME_SPECULAR 27
+#define FL_FRAME_FLOATS 28
 
 FL_FN float fl_robust_cost(int kind, float scale, float r) {
   const float a = FL_FABS(r);
@@ -157,6 +159,9 @@ FL_FN int fl_sample_setup(FL_GLOBAL const float* camera_positions, FL_GLOBAL con
   fl_sh_basis(s->n, s->sh);
   fl_sh_basis_gradient(s->n, s->sh_dn);
   if (!(s->x[2] > 1e-3f)) return 0;
+  fl_view_reflection(s->x, s->n, s->view, s->reflection);
+  fl_sh_radiance_basis(s->reflection, s->radiance_sh, s->radiance_sh_dr);
+  s->specular = frame[FL_FRAME_SPECULAR];
   fl_project(frame + FL_FRAME_CAMERA, s->x, s->uv);
   fl_sample_plate(plate, window, s->uv[0], s->uv[1], s->plate, s->plate_du, s->plate_dv);
   return 1;

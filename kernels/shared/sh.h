@@ -53,6 +53,36 @@ FL_FN void fl_sh_basis_gradient(const float* n, float* dy) {
   dyy[8] = FL_SH_C4 * (-2.0f * yy);
 }
 
+/* The light's rows hold irradiance/π: the radiance's SH coefficients times Â_l/π (shading.h's
+   irradiance_from_radiance). (π/Â_l) Y_k(d) is therefore the basis in which Σ_k light_k (π/Â_l) Y_k(d) is the
+   radiance the light sends from direction d, band-limited to l ≤ 2: what a specular lobe reflects (one as wide as
+   the light's bands needs no further blur). */
+#define FL_SH_RADIANCE_BAND1 1.5f /* π / (2π/3) */
+#define FL_SH_RADIANCE_BAND2 4.0f /* π / (π/4) */
+FL_FN float fl_sh_radiance_band(int k) { return k == 0 ? 1.0f : (k < 4 ? FL_SH_RADIANCE_BAND1 : FL_SH_RADIANCE_BAND2); }
+
+/* y[k] = (π/Â_l) Y_k(d) and dy[9j + k] = its ∂/∂d_j (as fl_sh_basis_gradient). */
+FL_FN void fl_sh_radiance_basis(const float* d, float* y, float* dy) {
+  fl_sh_basis(d, y);
+  fl_sh_basis_gradient(d, dy);
+  for (int k = 1; k < FL_SH_COUNT; ++k) {
+    const float band = fl_sh_radiance_band(k);
+    y[k] = band * y[k];
+    for (int j = 0; j < 3; ++j) dy[FL_SH_COUNT * j + k] = band * dy[FL_SH_COUNT * j + k];
+  }
+}
+
+/* rgb = Σ_k light_k (π/Â_l) Y_k(d): the radiance from direction d. */
+FL_FN void fl_sh_radiance(const float* light, const float* d, float* rgb) {
+  float y[FL_SH_COUNT];
+  fl_sh_basis(d, y);
+  for (int c = 0; c < 3; ++c) {
+    float sum = 0.0f;
+    for (int k = 0; k < FL_SH_COUNT; ++k) sum = sum + light[3 * k + c] * (fl_sh_radiance_band(k) * y[k]);
+    rgb[c] = sum;
+  }
+}
+
 /* rgb = Σ_k light_k · Y_k(n), summed in increasing k. */
 FL_FN void fl_sh_irradiance(const float* light, const float* n, float* rgb) {
   float y[FL_SH_COUNT];

@@ -1,9 +1,14 @@
-/* The image model at one surface sample (DESIGN.md §5), written once for shade.cl, its C++ twin and the
-   solver's photometric samples: per-vertex albedo and normal interpolated with the visibility buffer's
-   perspective-correct barycentrics, the normal normalised, then c = a ⊙ Σ_k L_k Y_k(n). */
+/* The image model at one surface sample (DESIGN.md §5, docs/design.md §5), written once for shade.cl, its C++ twin
+   and the solver's photometric samples: per-vertex position, albedo and normal interpolated with the visibility
+   buffer's perspective-correct barycentrics, the normal normalised, then
+     c = a ⊙ Σ_k L_k Y_k(n) + s · F(n·v) · Σ_k L_k Ŷ_k(r),
+   SH diffuse shading plus a white specular lobe: the light's radiance along the mirrored view r = 2(n·v)n − v
+   (Ŷ_k = (π/Â_l) Y_k, shared/sh.h), weighted by skin's Fresnel F (facelab_skin_fresnel) and the actor's scale s
+   (1: skin's; 0: the Lambertian model). v = −x/|x| looks from the point x to the camera. */
 #ifndef FACELAB_SHARED_SHADING_H
 #define FACELAB_SHARED_SHADING_H
 
+#include "facelab/plugin/loss_sample.h"
 #include "shared/portable.h"
 #include "shared/sh.h"
 
@@ -39,22 +44,38 @@ FL_FN void fl_normalise3(float* n) {
   }
 }
 
-/* rgb = albedo ⊙ irradiance(n) for a unit normal n and light as in shared/sh.h (27 floats). */
-FL_FN void fl_shade(const float* albedo, const float* n, const float* light, float* rgb) {
-  float irradiance[3];
+/* v = −x/|x| and the view mirrored about the unit normal n, r = 2(n·v)n − v. Returns n·v. */
+FL_FN float fl_view_reflection(const float* x, const float* n, float* view, float* reflection) {
+  const float distance = FL_SQRT((x[0] * x[0] + x[1] * x[1]) + x[2] * x[2]);
+  for (int c = 0; c < 3; ++c) view[c] = -x[c] / distance;
+  const float nv = (n[0] * view[0] + n[1] * view[1]) + n[2] * view[2];
+  for (int c = 0; c < 3; ++c) reflection[c] = 2.0f * nv * n[c] - view[c];
+  return nv;
+}
+
+/* The colour at camera-space point x with unit normal n, albedo and light as in shared/sh.h (27 floats), and the
+   actor's specular scale. */
+FL_FN void fl_shade(const float* albedo, const float* x, const float* n, const float* light, float specular,
+                    float* rgb) {
+  float irradiance[3], radiance[3], view[3], reflection[3], derivative;
   fl_sh_irradiance(light, n, irradiance);
-  for (int c = 0; c < 3; ++c) rgb[c] = albedo[c] * irradiance[c];
+  const float nv = fl_view_reflection(x, n, view, reflection);
+  fl_sh_radiance(light, reflection, radiance);
+  const float weight = specular * facelab_skin_fresnel(nv, &derivative);
+  for (int c = 0; c < 3; ++c) rgb[c] = albedo[c] * irradiance[c] + weight * radiance[c];
 }
 
 /* The colour of the sample (b1, b2) of the triangle with vertex ids `vertices`. */
-FL_FN void fl_shade_sample(const int* vertices, float b1, float b2, FL_GLOBAL const float* normals,
-                           FL_GLOBAL const float* albedo, const float* light, float* rgb) {
-  float w[3], a[3], n[3];
+FL_FN void fl_shade_sample(const int* vertices, float b1, float b2, FL_GLOBAL const float* positions,
+                           FL_GLOBAL const float* normals, FL_GLOBAL const float* albedo, const float* light,
+                           float specular, float* rgb) {
+  float w[3], a[3], x[3], n[3];
   fl_barycentric_weights(b1, b2, w);
   fl_interpolate3(albedo, vertices, w, a);
+  fl_interpolate3(positions, vertices, w, x);
   fl_interpolate3(normals, vertices, w, n);
   fl_normalise3(n);
-  fl_shade(a, n, light, rgb);
+  fl_shade(a, x, n, light, specular, rgb);
 }
 
 #endif

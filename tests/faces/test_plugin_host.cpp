@@ -39,10 +39,10 @@ TEST(PluginHost, ListsTheDetectorsOfAPluginFolder) {
   EXPECT_TRUE(host.refused().empty());
 }
 
-// The test plugin claims ABI 1.3; minors only append, so a 1.1 host lists it without a complaint and uses
+// The test plugin claims ABI 1.9; minors only append, so an older host lists it without a complaint and uses
 // all it knows of it, set_frame (new in 1.1) included.
-static_assert(FACELAB_PLUGIN_ABI_MAJOR == 1 && FACELAB_PLUGIN_ABI_MINOR < 3,
-              "the test plugin's ABI 1.3 must be newer than the host's");
+static_assert(FACELAB_PLUGIN_ABI_MAJOR == 1 && FACELAB_PLUGIN_ABI_MINOR < 9,
+              "the test plugin's ABI 1.9 must be newer than the host's");
 TEST(PluginHost, AcceptsANewerMinorVersion) {
   const PluginHost host({plugin_folder("good")});
   EXPECT_TRUE(host.refused().empty());
@@ -58,7 +58,7 @@ TEST(PluginHost, RefusesAnotherAbiMajorNamingTheFileAndBothVersions) {
   EXPECT_TRUE(host.landmark_detectors().empty());
   const RefusedPlugin& r = only_refusal(host);
   EXPECT_NE(r.reason.find(plugin_file("abi2").filename().string()), std::string::npos) << r.reason;
-  EXPECT_NE(r.reason.find("ABI 2.3"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("ABI 2.9"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("ABI 1."), std::string::npos) << r.reason;
 }
 

@@ -108,6 +108,7 @@ TEST(ShotFile, WriteThenReadGivesTheSameShot) {
   EXPECT_EQ(out.actors[0].hint->box, in.actors[0].hint->box);
   EXPECT_EQ(out.actors[0].landmark_plugin, in.actors[0].landmark_plugin);
   EXPECT_EQ(out.actors[0].landmarks_config, in.actors[0].landmarks_config);
+  EXPECT_EQ(out.actors[0].specular, in.actors[0].specular);
   EXPECT_EQ(out.solve, in.solve);
 }
 
@@ -221,6 +222,19 @@ TEST(ShotFile, HintFrameOutsideTheRangeNamesTheKey) {
   ShotFixture fixture;
   fixture.doc["actors"][0]["hint"]["frame"] = 5;
   EXPECT_EQ(fixture.error_reading().key_name(), "actors[0].hint.frame");
+}
+
+TEST(ShotFile, AnActorWithoutASpecularScaleHasSkinsLobe) {
+  ShotFixture fixture;
+  EXPECT_EQ(read_shot(fixture.write()).actors[0].specular, 1.0);
+  fixture.doc["actors"][0]["specular"] = 0.0;
+  EXPECT_EQ(read_shot(fixture.write()).actors[0].specular, 0.0);
+}
+
+TEST(ShotFile, ANegativeSpecularScaleNamesTheKey) {
+  ShotFixture fixture;
+  fixture.doc["actors"][0]["specular"] = -0.5;
+  EXPECT_EQ(fixture.error_reading().key_name(), "actors[0].specular");
 }
 
 TEST(ShotFile, HintBoxWithX1NotAfterX0NamesTheKey) {

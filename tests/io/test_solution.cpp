@@ -42,6 +42,7 @@ Solution test_solution() {
   a.expressions = {"browDown_L", "jawOpen"};
   a.identity = {0.1, -2.0 / 3.0, 5e-324};
   a.albedo = "actor1.albedo.exr";
+  a.specular = 0.7;
   a.light = test_light(std::acos(-1.0));
 
   SolvedFrame ok;
@@ -98,6 +99,7 @@ TEST(SolutionFile, RoundTripKeepsEveryDoubleBitExact) {
   EXPECT_EQ(a.rig_hash, in.actors[0].rig_hash);
   EXPECT_EQ(a.expressions, in.actors[0].expressions);
   EXPECT_EQ(a.albedo, in.actors[0].albedo);
+  EXPECT_TRUE(same_bits(a.specular, 0.7));
   ASSERT_EQ(a.identity.size(), 3u);
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(same_bits(a.identity[i], in.actors[0].identity[i])) << i;
   ASSERT_TRUE(a.light.has_value());

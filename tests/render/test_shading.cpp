@@ -1,9 +1,10 @@
-// SH shading (DESIGN.md §5): the kernel against its twin on a hand-made visibility buffer, the constant
-// environment, the basis and its gradient against §5's formulas evaluated by hand, the irradiance/π folding
+// SH shading (DESIGN.md §5, docs/design.md §5): the kernel against its twin on a hand-made visibility buffer, the
+// constant environment with and without the specular lobe, the basis and its gradient against §5's formulas evaluated by hand, the irradiance/π folding
 // against a numeric integral over the sphere, and the basis gradient against finite differences (with a
 // negative control).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -21,10 +22,18 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwinTolerance = 1e-5;
 
-// Five triangles over seven vertices: camera-space normals facing the camera (−z) at various tilts, not
-// unit length (the shader normalises after interpolating), and a distinct albedo per vertex.
+// Five triangles over seven vertices: camera-space positions about 60 units in front of the camera, normals
+// facing it (−z) at various tilts, not unit length (the shader normalises after interpolating), and a distinct
+// albedo per vertex.
 struct Mesh {
   std::vector<std::int32_t> triangles{0, 1, 2, 1, 3, 2, 2, 3, 4, 4, 5, 6, 0, 6, 5};
+  std::vector<float> positions{0.0f,  0.0f,  60.0f,  // v0
+                               2.0f,  0.5f,  61.0f,  // v1
+                               0.5f,  -3.0f, 59.0f,  // v2
+                               -4.0f, 1.0f,  62.0f,  // v3
+                               1.0f,  2.0f,  58.0f,  // v4
+                               -1.0f, 5.0f,  60.5f,  // v5
+                               6.0f,  -5.0f, 63.0f}; // v6
   std::vector<float> normals{0.0f,  0.0f,  -2.0f,   // v0
                              0.5f,  0.0f,  -1.0f,   // v1
                              0.0f,  -0.7f, -0.7f,   // v2
@@ -82,11 +91,12 @@ cl::Buffer upload(compute::Context& context, const std::vector<T>& values) {
 }
 
 ShadedImage shade_on_device(compute::Context& context, const Mesh& mesh, const VisibilityBuffer& visibility,
-                            const ShLight& light) {
+                            const ShLight& light, float specular) {
   Shader shader(context);
   shader.shade(visibility.region, upload(context, visibility.triangle),
                upload(context, visibility.barycentrics), upload(context, mesh.triangles),
-               upload(context, mesh.normals), upload(context, mesh.albedo), light);
+               upload(context, mesh.positions), upload(context, mesh.normals), upload(context, mesh.albedo), light,
+               specular);
   return shader.read();
 }
 
@@ -100,16 +110,18 @@ double max_abs_diff(const std::vector<float>& a, const std::vector<float>& b) {
 TEST(Shading, KernelMatchesTheTwin) {
   compute::Context context;
   const Mesh mesh;
-  for (unsigned seed : {1u, 2u, 3u}) {
-    const VisibilityBuffer visibility = random_visibility(mesh, seed);
-    const ShLight light = random_light(seed);
-    const ShadedImage device = shade_on_device(context, mesh, visibility, light);
-    const ShadedImage twin = shade_twin(visibility, mesh.triangles, mesh.normals, mesh.albedo, light);
-    EXPECT_EQ(device.region.x0, visibility.region.x0);
-    EXPECT_EQ(device.region.y1, visibility.region.y1);
-    EXPECT_LE(max_abs_diff(device.rgb, twin.rgb), kTwinTolerance) << "seed " << seed;
-    EXPECT_EQ(device.mask, twin.mask) << "seed " << seed;
-  }
+  for (unsigned seed : {1u, 2u, 3u})
+    for (float specular : {0.0f, 1.0f, 2.5f}) {
+      const VisibilityBuffer visibility = random_visibility(mesh, seed);
+      const ShLight light = random_light(seed);
+      const ShadedImage device = shade_on_device(context, mesh, visibility, light, specular);
+      const ShadedImage twin =
+          shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, light, specular);
+      EXPECT_EQ(device.region.x0, visibility.region.x0);
+      EXPECT_EQ(device.region.y1, visibility.region.y1);
+      EXPECT_LE(max_abs_diff(device.rgb, twin.rgb), kTwinTolerance) << "seed " << seed << " specular " << specular;
+      EXPECT_EQ(device.mask, twin.mask) << "seed " << seed;
+    }
 }
 
 // Negative control for the comparison above: one light coefficient off by 1e-3 is visible.
@@ -120,8 +132,8 @@ TEST(Shading, TwinComparisonCatchesAWrongLightCoefficient) {
   const ShLight light = random_light(4);
   ShLight wrong = light;
   wrong[6][1] += 1e-3f;
-  const ShadedImage device = shade_on_device(context, mesh, visibility, light);
-  const ShadedImage twin = shade_twin(visibility, mesh.triangles, mesh.normals, mesh.albedo, wrong);
+  const ShadedImage device = shade_on_device(context, mesh, visibility, light, 1.0f);
+  const ShadedImage twin = shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, wrong, 1.0f);
   EXPECT_GT(max_abs_diff(device.rgb, twin.rgb), kTwinTolerance);
 }
 
@@ -129,7 +141,7 @@ TEST(Shading, EmptyPixelsAreBlackAndOutsideTheMask) {
   compute::Context context;
   const Mesh mesh;
   const VisibilityBuffer visibility = random_visibility(mesh, 5);
-  const ShadedImage image = shade_on_device(context, mesh, visibility, random_light(5));
+  const ShadedImage image = shade_on_device(context, mesh, visibility, random_light(5), 1.0f);
   int empty = 0;
   for (long p = 0; p < visibility.region.pixel_count(); ++p) {
     const bool covered = visibility.triangle[p] >= 0;
@@ -142,26 +154,42 @@ TEST(Shading, EmptyPixelsAreBlackAndOutsideTheMask) {
   EXPECT_GT(empty, 0) << "the fixture should have empty pixels";
 }
 
-// A constant environment of radiance R lights every normal alike: c = a · R.
-TEST(Shading, ConstantEnvironmentGivesAlbedoTimesRadiance) {
+// A constant environment of radiance R lights every normal alike: c = a · R without the specular lobe, and
+// c = a · R + s · F(n·v) · R with it, F Schlick's Fresnel of F₀ = 0.04 at the pixel's interpolated normal and view.
+void expect_constant_environment(float specular) {
   compute::Context context;
   const Mesh mesh;
   const VisibilityBuffer visibility = random_visibility(mesh, 6);
   const std::array<float, 3> radiance{1.3f, 0.9f, 0.7f};
   const ShadedImage image =
-      shade_on_device(context, mesh, visibility, constant_light(radiance[0], radiance[1], radiance[2]));
+      shade_on_device(context, mesh, visibility, constant_light(radiance[0], radiance[1], radiance[2]), specular);
   for (long p = 0; p < visibility.region.pixel_count(); ++p) {
     const int t = visibility.triangle[p];
     if (t < 0) continue;
     const double b1 = visibility.barycentrics[2 * p], b2 = visibility.barycentrics[2 * p + 1];
     const double w[3] = {1.0 - b1 - b2, b1, b2};
+    double x[3] = {0, 0, 0}, n[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) {
+        x[c] += w[k] * mesh.positions[3 * mesh.triangles[3 * t + k] + c];
+        n[c] += w[k] * mesh.normals[3 * mesh.triangles[3 * t + k] + c];
+      }
+    const double nl = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    const double xl = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    const double cosine = std::clamp(-(n[0] * x[0] + n[1] * x[1] + n[2] * x[2]) / (nl * xl), 0.0, 1.0);
+    const double fresnel = 0.04 + 0.96 * std::pow(1.0 - cosine, 5.0);
     for (int c = 0; c < 3; ++c) {
       double albedo = 0;
       for (int k = 0; k < 3; ++k) albedo += w[k] * mesh.albedo[3 * mesh.triangles[3 * t + k] + c];
-      EXPECT_NEAR(image.rgb[3 * p + c], albedo * radiance[c], 1e-6) << "pixel " << p << " channel " << c;
+      EXPECT_NEAR(image.rgb[3 * p + c], (albedo + specular * fresnel) * radiance[c], 1e-5)
+          << "pixel " << p << " channel " << c << " specular " << specular;
     }
   }
 }
+
+TEST(Shading, ConstantEnvironmentGivesAlbedoTimesRadianceWithoutTheLobe) { expect_constant_environment(0.0f); }
+
+TEST(Shading, ConstantEnvironmentAddsFresnelTimesRadianceWithTheLobe) { expect_constant_environment(1.0f); }
 
 // A smooth environment with content in every band (l ≤ 2, so nine coefficients hold it exactly); a
 // different one per channel so that each basis function carries some channel's light.
@@ -366,7 +394,7 @@ TEST(Shading, TwinRejectsATriangleIdBeyondTheList) {
   VisibilityBuffer visibility = random_visibility(mesh, 8);
   visibility.triangle[3] = mesh.triangle_count();
   const Error error = test::capture_error(
-      [&] { shade_twin(visibility, mesh.triangles, mesh.normals, mesh.albedo, random_light(8)); });
+      [&] { shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, random_light(8), 1.0f); });
   EXPECT_EQ(error.kind(), ErrorKind::kValidation);
   EXPECT_EQ(error.kernel_name(), "shade");
 }
@@ -380,8 +408,8 @@ TEST(Shading, KernelRejectsBuffersSmallerThanTheRegion) {
   Shader shader(context);
   const Error error = test::capture_error([&] {
     shader.shade(larger, upload(context, visibility.triangle), upload(context, visibility.barycentrics),
-                 upload(context, mesh.triangles), upload(context, mesh.normals), upload(context, mesh.albedo),
-                 random_light(9));
+                 upload(context, mesh.triangles), upload(context, mesh.positions), upload(context, mesh.normals),
+                 upload(context, mesh.albedo), random_light(9), 1.0f);
   });
   EXPECT_EQ(error.kind(), ErrorKind::kUsage);
   EXPECT_EQ(error.kernel_name(), "shade");

@@ -109,7 +109,7 @@ TEST_F(SyntheticShot, ReRenderingTheGroundTruthGivesTheCleanPlates) {
     RigCoefficients coefficients;
     coefficients.expressions.assign(frame.weights.begin(), frame.weights.end());
     coefficients.identity.assign(actor.identity.begin(), actor.identity.end());
-    renderer.render(coefficients, *frame.pose, shot.camera, light);
+    renderer.render(coefficients, *frame.pose, shot.camera, light, static_cast<float>(actor.specular));
     Image plate = synthetic_background(shot.camera.width, shot.camera.height);
     composite(renderer.shaded(), plate);
 

@@ -52,3 +52,10 @@ facelab_add_test(test_solve_policy SOURCES test_policy.cpp LIBS facelab_solve LA
 
 facelab_add_test(test_solve_damped_step SOURCES test_damped_step.cpp LIBS facelab_solve LABELS unit)
 facelab_add_test(test_solve_face_level_window SOURCES test_face_level_window.cpp LIBS facelab_solve LABELS unit)
+
+facelab_add_test(test_solve_photometric_sample SOURCES test_photometric_sample.cpp
+  LIBS facelab_solve facelab_kernel_headers LABELS unit)
+target_compile_definitions(test_solve_photometric_sample PRIVATE
+  FACELAB_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/facelab/plugins")
+add_dependencies(test_solve_photometric_sample photometric)
+target_include_directories(test_solve_photometric_sample PRIVATE ${PROJECT_SOURCE_DIR}/plugins/losses/photometric)

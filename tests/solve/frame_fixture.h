@@ -24,7 +24,8 @@ struct FrameState {
 
 class RenderedFrame {
  public:
-  explicit RenderedFrame(int width = 320, int height = 240) {
+  // specular: the actor's scale of the specular lobe, the plate's and the model's (0: Lambertian skin).
+  explicit RenderedFrame(int width = 320, int height = 240, float specular_scale = 0.0f) : specular(specular_scale) {
     RigLoadOptions load;
     load.identity_modes = 50;
     rig = std::make_unique<Rig>(load_rig(ict_rig_path(), load));
@@ -43,11 +44,12 @@ class RenderedFrame {
     truth.light = key_fill_light(3);
 
     RigRenderer renderer(context, *rig, 50, albedo);
-    renderer.render(coefficients(truth), truth.pose, camera, truth.light);
+    renderer.render(coefficients(truth), truth.pose, camera, truth.light, specular);
     plate = synthetic_background(width, height);
     composite(renderer.shaded(), plate);
     device = std::make_unique<DeviceRig>(context, *rig, 50);
     device->set_albedo(albedo);
+    device->set_specular(specular);
   }
 
   RigCoefficients coefficients(const FrameState& state) const {
@@ -83,6 +85,7 @@ class RenderedFrame {
   Intrinsics camera;
   WeightCoupling coupling;
   std::vector<float> albedo;
+  float specular;
   FrameState truth;
   Image plate;
   std::unique_ptr<DeviceRig> device;

@@ -61,12 +61,13 @@ class LinearizeIct : public ::testing::Test {
     in.pose = state_.pose;
     in.camera = frame_.camera;
     in.light = state_.light;
+    in.specular = frame_.specular;
     return linearize_twin(term, samples_, window_, in, table);
   }
 
   FrameParameters parameters() const { return {state_.pose, state_.weights, state_.identity, state_.light}; }
 
-  test::RenderedFrame frame_;
+  test::RenderedFrame frame_{320, 240, 1.0f};  // with skin's specular lobe, so that every check covers it
   test::FrameState state_;
   SurfaceSamples samples_;
   PlateWindow window_;
@@ -183,7 +184,7 @@ TEST_F(LinearizeIct, GradientAgreesWithFiniteDifferencesInEveryBlock) {
   const LossTerm term(host_, "photometric", json::Value::parse(R"({"robust": {"kind": "huber", "scale": 0.1}})"));
   for (const BlockGradientCheck& c :
        check_device_term_gradient(term, *frame_.rig, 50, samples_, window_, frame_.albedo, parameters(),
-                                  all_columns(*frame_.rig), frame_.camera)) {
+                                  all_columns(*frame_.rig), frame_.camera, frame_.specular)) {
     std::printf("%s %-16s analytic %+.6e numeric %+.6e relative %.2e\n", c.term.c_str(), c.block.c_str(), c.analytic,
                 c.numeric, c.relative_error);
     EXPECT_LT(c.relative_error, 1e-3) << c.block;
@@ -195,7 +196,7 @@ TEST_F(LinearizeIct, GradientCheckFlagsATermWithAWrongDerivative) {
   int flagged = 0;
   for (const BlockGradientCheck& c :
        check_device_term_gradient(wrong, *frame_.rig, 50, samples_, window_, frame_.albedo, parameters(),
-                                  all_columns(*frame_.rig), frame_.camera)) {
+                                  all_columns(*frame_.rig), frame_.camera, frame_.specular)) {
     std::printf("%s %-16s relative %.2e\n", c.term.c_str(), c.block.c_str(), c.relative_error);
     if (c.relative_error > 1e-2) ++flagged;
     if (c.block == "light") EXPECT_LT(c.relative_error, 1e-3);  // its light derivative is right

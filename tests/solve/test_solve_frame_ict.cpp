@@ -39,6 +39,7 @@ class SolveFrameIct : public ::testing::Test {
     in.rig = frame_.rig.get();
     in.camera = frame_.camera;
     in.plate = [this](int) -> const Image& { return frame_.plate; };
+    in.specular = frame_.specular;
     in.solve_identity = false;
     return in;
   }

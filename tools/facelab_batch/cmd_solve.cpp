@@ -92,6 +92,7 @@ SolvedActor solved_actor(const ActorSpec& spec, const Rig& rig, const ActorState
   a.identity = state.identity;
   a.albedo = albedo_file;
   a.light = to_light(state.light);
+  a.specular = spec.specular;
   for (const ActorFrame& f : state.frames) {
     SolvedFrame s;
     s.frame = f.frame;
@@ -269,7 +270,7 @@ int run_solve(const std::vector<std::string>& args, const GlobalOptions& global)
       RigCoefficients c;
       c.expressions.assign(f->weights.begin(), f->weights.end());
       c.identity.assign(o.init->identity.begin(), o.init->identity.end());
-      o.renderer->render(c, *f->pose, shot.camera, constant_light(1, 1, 1));
+      o.renderer->render(c, *f->pose, shot.camera, constant_light(1, 1, 1), 0.0f);  // its depth alone
       const VisibilityBuffer& v = o.renderer->visibility();
       for (int y = v.region.y0; y < v.region.y1; ++y)
         for (int x = v.region.x0; x < v.region.x1; ++x) {
@@ -341,6 +342,7 @@ int run_solve(const std::vector<std::string>& args, const GlobalOptions& global)
     inputs.rig = &rig;
     inputs.camera = shot.camera;
     inputs.solve_identity = spec.identity == "unknown";
+    inputs.specular = static_cast<float>(spec.specular);
     inputs.solve_albedo = !known_albedo && !(resumed && spec.identity != "unknown" && spec.identity != "rig");
     inputs.plate = [&plates](int frame) -> const Image& { return plates.frame(frame); };
     if (!occluders.empty()) inputs.occluders = [&, name = spec.name](int frame) { return occluder_depth(name, frame); };

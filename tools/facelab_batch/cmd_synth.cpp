@@ -44,6 +44,9 @@ options:
   --size WxH             plate size in pixels (default 640x480)
   --fov DEG              vertical field of view (default 30)
   --noise SIGMA          Gaussian sensor noise in linear units (default 0.005; 0 for none)
+  --specular S           the skin's specular lobe scale, written into the shot and the truth (default 0:
+                         Lambertian skin; 1: skin's Fresnel reflectance, the solve's default for a shot
+                         without one)
   --identity-modes N     identity modes drawn from N(0, stddev) (default: all the rig's; 0: its neutral)
   --actors N             actors in the shot (default 1; at most 8), named actor1, actor2, ...
   --cross                the actors swap sides over the shot
@@ -62,7 +65,7 @@ std::array<int, 2> parse_size(const std::string& text) {
 
 int run_synth(const std::vector<std::string>& args, const GlobalOptions& global) {
   const Arguments a(args, {"rig", "out", "frames", "seed", "yaw", "yaw-range", "size", "fov", "noise",
-                     "identity-modes", "actors"},
+                     "specular", "identity-modes", "actors"},
                     {"keep-clean", "cross", "help"});
   if (a.flag("help")) {
     std::cout << kHelp;
@@ -88,6 +91,7 @@ int run_synth(const std::vector<std::string>& args, const GlobalOptions& global)
   }
   options.fov_y_deg = a.number_or("fov", options.fov_y_deg);
   options.noise_sigma = a.number_or("noise", options.noise_sigma);
+  options.specular = a.number_or("specular", options.specular);
   options.identity_modes = a.int_or("identity-modes", -1);
   options.keep_clean = a.flag("keep-clean");
   options.actors = a.int_or("actors", 1);

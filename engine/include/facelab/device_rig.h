@@ -30,6 +30,9 @@ class DeviceRig {
 
   void set_albedo(const std::vector<float>& albedo);  // 3 per vertex, linear RGB
   const std::vector<float>& albedo() const { return albedo_; }
+  // The actor's specular scale (docs/design.md §5: 1 skin's, 0 Lambertian), given to every term's samples.
+  void set_specular(float specular) { specular_ = specular; }
+  float specular() const { return specular_; }
 
   // Evaluates the rig and its camera-space normals at (coefficients, pose) for `camera`.
   void evaluate(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera);
@@ -89,6 +92,7 @@ class DeviceRig {
   cl::Buffer triangles_, opaque_ids_, albedo_buffer_, deltas_;
   int shape_count_ = 0;
   std::vector<float> albedo_;
+  float specular_ = 1.0f;
   const std::vector<float>& host_deltas() const;  // vertex_major_deltas(), as on the device, made on first use
   mutable std::vector<float> host_deltas_;
   mutable std::vector<float> pixels_;

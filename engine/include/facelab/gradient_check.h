@@ -35,6 +35,6 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
                                                            const SurfaceSamples& samples, const PlateWindow& plate,
                                                            const std::vector<float>& albedo,
                                                            const FrameParameters& at, const FrameColumns& layout,
-                                                           const Intrinsics& camera);
+                                                           const Intrinsics& camera, float specular);
 
 }  // namespace facelab

@@ -89,8 +89,10 @@ struct NormalEquations {
   void add(const NormalEquations& other);  // same columns
 };
 
-// The frame constants of kernels/shared/linearize.h: [R | t], J_l(r), fx fy cx cy k1 k2, rounded to float once.
-std::array<float, 27> frame_constants(const Pose& pose, const Intrinsics& camera);
+// The frame constants of kernels/shared/linearize.h: [R | t], J_l(r), fx fy cx cy k1 k2, the actor's specular
+// scale, rounded to float once.
+constexpr int kFrameConstants = 28;
+std::array<float, kFrameConstants> frame_constants(const Pose& pose, const Intrinsics& camera, float specular);
 
 // One frame's inputs on the device: the rig's evaluation at the current parameters (camera-space positions
 // and normals) and what the samples read.
@@ -106,6 +108,7 @@ struct DeviceFrameInputs {
   Pose pose;
   Intrinsics camera;                             // of the pyramid level
   ShLight light{};
+  float specular = 1.0f;                         // the actor's specular scale (Shot's ActorSpec::specular)
 };
 
 // Host copies of the same, for the twin.
@@ -119,6 +122,7 @@ struct TwinFrameInputs {
   Pose pose;
   Intrinsics camera;
   ShLight light{};
+  float specular = 1.0f;
 };
 
 // Per vertex: the albedo gradient of the term, Σ λw r ∂r/∂a (3), and a diagonal majorizer of its Gauss-Newton

@@ -28,8 +28,9 @@ class RigRenderer {
 
   // Evaluates, rasterises and shades one frame, waiting for the device; the region is the bounding box of
   // the rendered vertices' projections (grown by one pixel, clipped to the plate), empty when the rig is
-  // off the plate.
-  void render(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera, const ShLight& light);
+  // off the plate. specular: the actor's scale of the image model's specular lobe (facelab/shading.h).
+  void render(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera, const ShLight& light,
+              float specular);
 
   // Host copies of the last render: every rig vertex evaluated; the visibility buffer and the shading over
   // the same region (visibility().region == shaded().region).

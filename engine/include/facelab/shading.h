@@ -1,5 +1,7 @@
-// The image model of the photometric term (DESIGN.md §5): linear RGB c = a ⊙ Σ_k L_k Y_k(n), a the
-// interpolated per-vertex albedo, n the normalised interpolated camera-space normal, L 9 × RGB SH light.
+// The image model of the photometric term (DESIGN.md §5, docs/design.md §5): linear RGB
+// c = a ⊙ Σ_k L_k Y_k(n) + s · F(n·v) · Σ_k L_k Ŷ_k(r), a the interpolated per-vertex albedo, n the normalised
+// interpolated camera-space normal, L 9 × RGB SH light, and a white specular lobe: the light's radiance along the
+// mirrored view r, weighted by skin's Fresnel F and the actor's scale s (1 skin's, 0 Lambertian).
 // The basis is defined once in kernels/shared/sh.h for kernels, twins and the solver's derivatives.
 #pragma once
 
@@ -34,10 +36,11 @@ class Shader {
   // Shades the region of a visibility buffer held on the device (layouts as VisibilityBuffer:
   // pixel_triangles one int per pixel, −1 where empty; pixel_barycentrics (b1, b2) per pixel), e.g. a
   // Rasteriser's triangle_buffer() and barycentric_buffer(). triangles: 3 vertex ids per triangle id, as
-  // given to the rasteriser; normals (camera space) and albedo: 3 floats per vertex. Waits for the kernel.
+  // given to the rasteriser; positions and normals (camera space) and albedo: 3 floats per vertex; specular: the
+  // actor's scale of the specular lobe. Waits for the kernel.
   void shade(const PixelRegion& region, const cl::Buffer& pixel_triangles, const cl::Buffer& pixel_barycentrics,
-             const cl::Buffer& triangles, const cl::Buffer& normals, const cl::Buffer& albedo,
-             const ShLight& light);
+             const cl::Buffer& triangles, const cl::Buffer& positions, const cl::Buffer& normals,
+             const cl::Buffer& albedo, const ShLight& light, float specular);
 
   // Device buffers of the last call: rgb 3 floats per pixel, mask 1 float per pixel (possibly longer than
   // the region).
@@ -58,7 +61,7 @@ class Shader {
 
 // The twin: the kernel's arithmetic (shared/shading.h) on host copies.
 ShadedImage shade_twin(const VisibilityBuffer& visibility, const std::vector<std::int32_t>& triangles,
-                       const std::vector<float>& normals, const std::vector<float>& albedo,
-                       const ShLight& light);
+                       const std::vector<float>& positions, const std::vector<float>& normals,
+                       const std::vector<float>& albedo, const ShLight& light, float specular);
 
 }  // namespace facelab

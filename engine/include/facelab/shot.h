@@ -26,6 +26,9 @@ struct ActorSpec {
   std::optional<ActorHint> hint;
   std::string landmark_plugin;       // actors[].landmarks.plugin; empty = the policy's default
   json::Value landmarks_config;      // the whole actors[].landmarks object, for the plugin
+  // actors[].specular: the scale of the image model's white specular lobe (docs/design.md §5): 1 skin's
+  // Fresnel reflectance, 0 the Lambertian model, more for oily skin. Given, not solved.
+  double specular = 1.0;
 };
 
 struct Shot {

@@ -37,6 +37,7 @@ struct SolvedActor {
   std::vector<double> identity;           // may be shorter than the rig's modes: the rest are 0
   std::string albedo;                     // file name of the albedo EXR, relative; may be empty
   std::optional<Light> light;             // shared light, when solved per shot
+  double specular = 1.0;                  // the specular lobe's scale the solve shaded with (ActorSpec::specular)
   std::vector<SolvedFrame> frames;
 
   const SolvedFrame* find_frame(int frame) const;  // nullptr when absent

@@ -126,6 +126,7 @@ struct ActorInputs {
   std::function<std::vector<float>(int frame)> occluders;
   bool solve_identity = true;      // an unknown actor
   bool solve_albedo = true;        // false: a known actor's albedo (from the solution its identity came from)
+  float specular = 1.0f;           // the actor's specular scale (ActorSpec::specular), given, not solved
 };
 
 class ActorSolver {

@@ -36,6 +36,8 @@ struct SynthOptions {
   double fov_y_deg = 30.0;
   double face_height = 0.35;     // the neutral's brows-to-chin height (iBUG-68 landmarks) / plate height
   double noise_sigma = 0.005;    // Gaussian sensor noise, linear units, per pixel and channel
+  double specular = 0.0;         // the actors' specular lobe scale (docs/design.md §5; 1: skin's), written
+                                 // into the shot, so that the solve's model is the plates' exactly
   int identity_modes = -1;       // identity modes drawn N(0, stddev): -1 all the rig's, 0 none (the neutral)
   bool keep_clean = false;       // also write the plates before noise as clean/plate.%04d.exr
 };

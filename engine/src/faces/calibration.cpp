@@ -125,7 +125,9 @@ int render_and_detect(compute::Context& context, const Rig& rig, LandmarkDetecto
   const LandmarkDetectorInfo& info = detector.info();
   int detected = 0;
   for (int i = 0; i < int(views.size()); ++i) {
-    renderer.render(views[i].coefficients, views[i].pose, camera, views[i].light);
+    // Lambertian, as the cached calibrations of earlier releases were made: the detector's bias is a property of
+    // the face's shape and shading, and a specular sheen would re-calibrate every embedding at once.
+    renderer.render(views[i].coefficients, views[i].pose, camera, views[i].light, 0.0f);
     Image plate = background;
     composite(renderer.shaded(), plate);
     const std::vector<std::uint8_t> rgb = display_srgb8(plate);

@@ -90,7 +90,7 @@ Intrinsics read_camera(const json::Object& c) {
 }
 
 ActorSpec read_actor(const json::Object& a, const fs::path& folder) {
-  a.warn_unknown({"name", "rig", "identity", "hint", "landmarks"});
+  a.warn_unknown({"name", "rig", "identity", "hint", "landmarks", "specular"});
   ActorSpec actor;
   actor.name = a.get<std::string>("name");
   if (actor.name.empty()) throw a.error("name", "must not be empty");
@@ -108,6 +108,9 @@ ActorSpec read_actor(const json::Object& a, const fs::path& folder) {
           .file(a.file())
           .key(a.key_path("identity"));
   }
+  actor.specular = a.get_or<double>("specular", 1.0);
+  if (!(actor.specular >= 0 && actor.specular <= 10))
+    throw a.error("specular", "the specular lobe's scale must lie in [0, 10] (1: skin's, 0: none)");
   if (const auto h = a.optional_object("hint")) {
     h->warn_unknown({"frame", "box"});
     ActorHint hint;
@@ -277,6 +280,7 @@ void write_shot(const fs::path& path, const Shot& shot) {
     json::Value actor = {{"name", a.name}, {"rig", relative_to(folder, a.rig)}};
     actor["identity"] = a.identity == "unknown" || a.identity == "rig" ? a.identity : relative_to(folder, a.identity);
     if (a.hint) actor["hint"] = {{"frame", a.hint->frame}, {"box", a.hint->box}};
+    actor["specular"] = a.specular;
     json::Value landmarks = a.landmarks_config.is_object() ? a.landmarks_config : json::Value::object();
     if (!a.landmark_plugin.empty()) landmarks["plugin"] = a.landmark_plugin;
     if (!landmarks.empty()) actor["landmarks"] = landmarks;

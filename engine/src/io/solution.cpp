@@ -156,7 +156,7 @@ SolvedFrame read_frame(const json::Object& o, std::size_t expression_count) {
 }
 
 SolvedActor read_actor(const json::Object& o) {
-  o.warn_unknown({"name", "rig", "rig_hash", "expressions", "identity", "albedo", "light", "frames"});
+  o.warn_unknown({"name", "rig", "rig_hash", "expressions", "identity", "albedo", "light", "specular", "frames"});
   SolvedActor a;
   a.name = o.get<std::string>("name");
   a.rig = o.get<std::string>("rig");
@@ -165,6 +165,8 @@ SolvedActor read_actor(const json::Object& o) {
   a.identity = o.get_or<std::vector<double>>("identity", {});
   a.albedo = o.get_or<std::string>("albedo", "");
   a.light = read_light(o, "light");
+  a.specular = o.get_or<double>("specular", 1.0);
+  if (!(a.specular >= 0)) throw o.error("specular", "the specular lobe's scale must not be negative");
   std::set<int> seen;
   for (const json::Object& frame : o.objects("frames")) {
     a.frames.push_back(read_frame(frame, a.expressions.size()));
@@ -279,6 +281,7 @@ void write_solution(const fs::path& path, const Solution& s) {
                       {"identity", write_vector(a.identity, file, key + ".identity")},
                       {"albedo", a.albedo.empty() ? json::Value(nullptr) : json::Value(a.albedo)},
                       {"light", write_light(a.light, file, key + ".light")},
+                      {"specular", a.specular},
                       {"frames", frames}});
   }
   const json::Value doc = {{"format", std::string(kFormatName) + "/1"},

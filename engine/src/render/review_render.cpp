@@ -228,7 +228,7 @@ ReviewSummary render_review(compute::Context& context, const Shot& shot, const S
       coefficients.identity.assign(solved.identity.begin(), solved.identity.end());
       const ShLight light = f->light ? to_sh_light(*f->light) : solved.light ? to_sh_light(*solved.light) : review_light();
       RigRenderer& renderer = *actor.renderer;
-      renderer.render(coefficients, *f->pose, camera, light);
+      renderer.render(coefficients, *f->pose, camera, light, static_cast<float>(solved.specular));
       const RigEvaluation& evaluation = renderer.evaluation();
       const ShadedImage& shaded = renderer.shaded();
       const PixelRegion& region = shaded.region;

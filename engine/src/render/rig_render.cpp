@@ -48,7 +48,7 @@ RigRenderer::RigRenderer(compute::Context& context, const Rig& rig, int identity
 RigRenderer::~RigRenderer() = default;
 
 void RigRenderer::render(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera,
-                         const ShLight& light) {
+                         const ShLight& light, float specular) {
   Device& d = *device_;
   d.evaluator.evaluate(coefficients, pose, camera);
   evaluation_ = d.evaluator.read();
@@ -64,7 +64,7 @@ void RigRenderer::render(const RigCoefficients& coefficients, const Pose& pose, 
   d.rasteriser.rasterise(d.evaluator.camera_positions(), d.triangles, d.triangle_ids,
                          static_cast<int>(triangle_ids_.size()), camera, region);
   d.shader.shade(region, d.rasteriser.triangle_buffer(), d.rasteriser.barycentric_buffer(), d.triangles,
-                 d.normals.normals(), d.albedo, light);
+                 d.evaluator.camera_positions(), d.normals.normals(), d.albedo, light, specular);
   visibility_ = d.rasteriser.read();
   shaded_ = d.shader.read();
 }

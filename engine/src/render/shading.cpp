@@ -56,8 +56,8 @@ Shader::Shader(compute::Context& context) : context_(context) {
 }
 
 void Shader::shade(const PixelRegion& region, const cl::Buffer& pixel_triangles,
-                   const cl::Buffer& pixel_barycentrics, const cl::Buffer& triangles, const cl::Buffer& normals,
-                   const cl::Buffer& albedo, const ShLight& light) {
+                   const cl::Buffer& pixel_barycentrics, const cl::Buffer& triangles, const cl::Buffer& positions,
+                   const cl::Buffer& normals, const cl::Buffer& albedo, const ShLight& light, float specular) {
   check_region(region);
   const long pixels = region.pixel_count();
   region_ = PixelRegion{};
@@ -81,9 +81,11 @@ void Shader::shade(const PixelRegion& region, const cl::Buffer& pixel_triangles,
   kernel_.setArg(arg++, pixel_barycentrics);
   kernel_.setArg(arg++, static_cast<cl_int>(pixels));
   kernel_.setArg(arg++, triangles);
+  kernel_.setArg(arg++, positions);
   kernel_.setArg(arg++, normals);
   kernel_.setArg(arg++, albedo);
   kernel_.setArg(arg++, light_);
+  kernel_.setArg(arg++, specular);
   kernel_.setArg(arg++, rgb_);
   kernel_.setArg(arg++, mask_);
   // Padded so that the runtime can pick a power-of-two work-group whatever the region's size (a prime
@@ -114,15 +116,15 @@ ShadedImage Shader::read() const {
 }
 
 ShadedImage shade_twin(const VisibilityBuffer& visibility, const std::vector<std::int32_t>& triangles,
-                       const std::vector<float>& normals, const std::vector<float>& albedo,
-                       const ShLight& light) {
+                       const std::vector<float>& positions, const std::vector<float>& normals,
+                       const std::vector<float>& albedo, const ShLight& light, float specular) {
   check_region(visibility.region);
   const std::size_t pixels = visibility.region.pixel_count();
   if (visibility.triangle.size() != pixels || visibility.barycentrics.size() != 2 * pixels)
     throw Error(ErrorKind::kValidation, "the visibility buffer's arrays do not match its region")
         .kernel(kKernel);
-  if (normals.size() != albedo.size())
-    throw Error(ErrorKind::kValidation, "normals and albedo differ in length").kernel(kKernel);
+  if (normals.size() != albedo.size() || positions.size() != albedo.size())
+    throw Error(ErrorKind::kValidation, "positions, normals and albedo differ in length").kernel(kKernel);
   const std::size_t vertex_count = normals.size() / 3;
 
   ShadedImage image;
@@ -144,7 +146,7 @@ ShadedImage shade_twin(const VisibilityBuffer& visibility, const std::vector<std
                                                 std::to_string(vertex_count) + " normals")
             .kernel(kKernel);
     fl_shade_sample(vertices, visibility.barycentrics[2 * p], visibility.barycentrics[2 * p + 1],
-                    normals.data(), albedo.data(), light[0].data(), &image.rgb[3 * p]);
+                    positions.data(), normals.data(), albedo.data(), light[0].data(), specular, &image.rgb[3 * p]);
     image.mask[p] = 1.0f;
   }
   return image;

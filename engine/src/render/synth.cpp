@@ -287,6 +287,7 @@ void check_options(const SynthOptions& o) {
   if (o.width < 16 || o.height < 16) throw usage("the plate size must be at least 16×16 (--size)");
   if (!(o.fov_y_deg > 1 && o.fov_y_deg < 170)) throw usage("the vertical field of view must lie in (1, 170) degrees (--fov)");
   if (!(o.noise_sigma >= 0)) throw usage("the noise sigma must be >= 0 (--noise)");
+  if (!(o.specular >= 0 && o.specular <= 10)) throw usage("the specular scale must lie in [0, 10] (--specular)");
   if (!(std::abs(o.yaw_deg) < 90)) throw usage("the head's yaw must lie in (-90, 90) degrees (--yaw)");
   if (!(o.yaw_range_deg >= 0 && o.yaw_range_deg < 90)) throw usage("the yaw range must lie in [0, 90) degrees (--yaw-range)");
   if (!(o.face_height > 0 && o.face_height < 1.5)) throw usage("face_height must lie in (0, 1.5)");
@@ -436,6 +437,7 @@ SynthResult synthesise_shot(compute::Context& context, const SynthOptions& optio
     truth.expressions = rig.expression_names;
     truth.identity.assign(actor.coefficients.identity.begin(), actor.coefficients.identity.end());
     truth.albedo = albedo.filename().string();
+    truth.specular = options.specular;
     truth.light = Light(9);
     for (int band = 0; band < 9; ++band)
       for (int c = 0; c < 3; ++c) (*truth.light)[band][c] = light[band][c];
@@ -453,7 +455,7 @@ SynthResult synthesise_shot(compute::Context& context, const SynthOptions& optio
       const PerformanceFrame& p = actor.performance.frames[i];
       actor.coefficients.expressions = p.weights;
       const auto start = std::chrono::steady_clock::now();
-      actor.renderer->render(actor.coefficients, p.pose, camera, light);
+      actor.renderer->render(actor.coefficients, p.pose, camera, light, static_cast<float>(options.specular));
       total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       if (i == 0 && ibug != rig.landmarks.end())
         actor.hint = ActorHint{frame, landmark_box(actor.renderer->evaluation(), ibug->second, camera)};
@@ -494,6 +496,7 @@ SynthResult synthesise_shot(compute::Context& context, const SynthOptions& optio
     spec.rig = fs::absolute(rig.source).lexically_normal();
     spec.identity = "unknown";
     spec.hint = actors[k].hint;
+    spec.specular = options.specular;
     shot.actors.push_back(spec);
     gt.actors.push_back(std::move(actors[k].truth));
   }

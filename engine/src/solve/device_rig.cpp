@@ -189,6 +189,7 @@ DeviceFrameInputs DeviceRig::inputs(const Pose& pose, const Intrinsics& camera, 
   in.pose = pose;
   in.camera = camera;
   in.light = light;
+  in.specular = specular_;
   return in;
 }
 

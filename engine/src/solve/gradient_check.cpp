@@ -19,9 +19,9 @@ struct TwinState {
 class TwinCost {
  public:
   TwinCost(const LossTerm& term, const Rig& rig, int identity_modes, const SurfaceSamples& samples,
-           const PlateWindow& plate, const std::vector<float>& albedo, const Intrinsics& camera)
+           const PlateWindow& plate, const std::vector<float>& albedo, const Intrinsics& camera, float specular)
       : term_(term), rig_(rig), modes_(identity_modes), samples_(samples), plate_(plate), albedo_(albedo),
-        camera_(camera), coupling_(WeightCoupling::of(rig.expression_names)) {
+        camera_(camera), specular_(specular), coupling_(WeightCoupling::of(rig.expression_names)) {
     deltas_ = vertex_major_deltas(rig, identity_modes);
     adjacency_ = build_vertex_triangles(rig.triangles, rig.vertex_count, opaque_triangles(rig));
     sample_vertices_ = samples.vertices(rig.triangles, rig.vertex_count);
@@ -46,6 +46,7 @@ class TwinCost {
     in.pose = p.pose;
     in.camera = camera_;
     in.light = p.light;
+    in.specular = specular_;
     return in;
   }
 
@@ -87,6 +88,7 @@ class TwinCost {
   const PlateWindow& plate_;
   const std::vector<float>& albedo_;
   Intrinsics camera_;
+  float specular_;
   WeightCoupling coupling_;
   std::vector<float> deltas_;
   VertexTriangles adjacency_;
@@ -99,8 +101,8 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
                                                            const SurfaceSamples& samples, const PlateWindow& plate,
                                                            const std::vector<float>& albedo,
                                                            const FrameParameters& at, const FrameColumns& layout,
-                                                           const Intrinsics& camera) {
-  const TwinCost twin(term, rig, identity_modes, samples, plate, albedo, camera);
+                                                           const Intrinsics& camera, float specular) {
+  const TwinCost twin(term, rig, identity_modes, samples, plate, albedo, camera, specular);
   const NormalEquations eq = twin.linearize(at, layout);
   struct Block {
     const char* name;

@@ -240,8 +240,10 @@ void NormalEquations::add(const NormalEquations& other) {
   residuals += other.residuals;
 }
 
-std::array<float, 27> frame_constants(const Pose& pose, const Intrinsics& camera) {
-  std::array<float, 27> f{};
+static_assert(kFrameConstants == FL_FRAME_FLOATS, "facelab/linearize.h and kernels/shared/linearize.h disagree");
+
+std::array<float, kFrameConstants> frame_constants(const Pose& pose, const Intrinsics& camera, float specular) {
+  std::array<float, kFrameConstants> f{};
   const Mat3 r = pose.matrix();
   for (int row = 0; row < 3; ++row) {
     for (int col = 0; col < 3; ++col) f[FL_FRAME_POSE + 4 * row + col] = static_cast<float>(r[row][col]);
@@ -253,6 +255,7 @@ std::array<float, 27> frame_constants(const Pose& pose, const Intrinsics& camera
   const Distortion d = camera.distortion.value_or(Distortion{});
   const double k[6] = {camera.fx, camera.fy, camera.cx, camera.cy, d.k1, d.k2};
   for (int i = 0; i < 6; ++i) f[FL_FRAME_CAMERA + i] = static_cast<float>(k[i]);
+  f[FL_FRAME_SPECULAR] = specular;
   return f;
 }
 
@@ -371,7 +374,7 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   cl::Kernel& kernel = linearize_kernel(columns);
   const int entries = upper_entries(columns);
   const int groups = (samples_.count() + samples_per_group_ - 1) / samples_per_group_;
-  const auto constants = frame_constants(frame.pose, frame.camera);
+  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular);
   const cl::CommandQueue& queue = context_.queue();
   compute::check(queue.enqueueWriteBuffer(frame_buffer_, CL_TRUE, 0, sizeof(float) * constants.size(), constants.data()),
                  "writing the frame constants", "linearize");
@@ -450,7 +453,7 @@ NormalEquations DeviceTermKernel::cost(const DeviceFrameInputs& frame) {
   NormalEquations out(0);
   if (samples_.count() == 0) return out;
   const int groups = (samples_.count() + group_size_ - 1) / group_size_;
-  const auto constants = frame_constants(frame.pose, frame.camera);
+  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular);
   const cl::CommandQueue& queue = context_.queue();
   compute::check(queue.enqueueWriteBuffer(frame_buffer_, CL_TRUE, 0, sizeof(float) * constants.size(), constants.data()),
                  "writing the frame constants", "evaluate_cost");
@@ -550,7 +553,7 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
       frame.normal_derivatives->size() < 6 * std::size_t(frame.vertex_count) * fl_column_stride(columns))
     throw Error(ErrorKind::kUsage, "the twin's linearisation needs the normal derivatives of its column table");
   const std::vector<float> params = term.parameters();
-  const auto constants = frame_constants(frame.pose, frame.camera);
+  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular);
   if (albedo_gradient) albedo_gradient->assign(6 * std::size_t(vertex_count), 0.0f);
   const RobustLoss& robust = term.robust();
   const int kind = static_cast<int>(robust.kind);
@@ -607,7 +610,7 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
 std::vector<float> residuals_twin(const LossTerm& term, const SurfaceSamples& samples, const PlateWindow& plate,
                                   const TwinFrameInputs& frame) {
   const std::vector<float> params = term.parameters();
-  const auto constants = frame_constants(frame.pose, frame.camera);
+  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular);
   std::vector<float> out(std::size_t(FACELAB_SAMPLE_MAX_RESIDUALS) * samples.count(),
                          std::numeric_limits<float>::quiet_NaN());
   for (int s = 0; s < samples.count(); ++s) {

@@ -93,6 +93,7 @@ struct ActorSolver::Impl {
   Impl(compute::Context& c, const PluginHost& plugins, const SolvePolicy& p, ActorInputs i)
       : context(c), policy(p), in(std::move(i)), rig(*in.rig), modes(in.solve_identity ? rig.solve_identity_modes() : rig.identity_count()),
         coupling(WeightCoupling::of(rig.expression_names)), device(c, rig, modes) {
+    device.set_specular(in.specular);
     for (auto it = policy.terms.begin(); it != policy.terms.end(); ++it) {
       auto term = std::make_unique<LossTerm>(plugins, it.key(), it.value(), "", "solve.terms." + it.key());
       if (term->device()) {
@@ -741,7 +742,8 @@ struct ActorSolver::Impl {
     FrameParameters at{f.pose, coupling.parameters(f.weights), state.identity, light_of(p, state, s.index)};
     for (const auto& term : device_terms) {
       for (const BlockGradientCheck& c :
-           check_device_term_gradient(*term, rig, modes, s.samples, s.window, state.albedo, at, local_layout(p, s), p.camera)) {
+           check_device_term_gradient(*term, rig, modes, s.samples, s.window, state.albedo, at, local_layout(p, s), p.camera,
+                                      device.specular())) {
         char line[160];
         std::snprintf(line, sizeof line, "%s %s %.2e", c.term.c_str(), c.block.c_str(), c.relative_error);
         report.gradient_checks.push_back(line);

@@ -38,8 +38,9 @@ static const char* const kConfigKeys[] = {
 static const facelab_loss_term kTerm = {
     sizeof(facelab_loss_term),
     "photometric",
-    "1.0.0",
-    "the plate against the rig's SH shading at the visibility buffer's surface samples, per RGB channel",
+    "1.1.0",
+    "the plate against the rig's shading (SH diffuse and the actor's specular lobe) at the visibility buffer's "
+    "surface samples, per RGB channel",
     FACELAB_LOSS_DEVICE,
     FACELAB_BLOCK_POSE | FACELAB_BLOCK_WEIGHTS | FACELAB_BLOCK_LIGHT | FACELAB_BLOCK_ALBEDO | FACELAB_BLOCK_IDENTITY,
     kConfigKeys,
@@ -54,9 +55,10 @@ static const facelab_loss_term kTerm = {
 FACELAB_PLUGIN_EXPORT uint32_t facelab_plugin_abi_version(void) { return FACELAB_PLUGIN_ABI_VERSION; }
 
 FACELAB_PLUGIN_EXPORT int facelab_plugin_register(const facelab_host_api* host, facelab_registry* registry) {
-  if (host->struct_size < offsetof(facelab_host_api, register_loss_term) + sizeof(host->register_loss_term) ||
+  if (host->abi_version < FACELAB_PLUGIN_ABI_VERSION ||
+      host->struct_size < offsetof(facelab_host_api, register_loss_term) + sizeof(host->register_loss_term) ||
       !host->register_loss_term) {
-    host->set_error(host->host, "photometric needs a host of plugin ABI 1.2 or newer (register_loss_term)");
+    host->set_error(host->host, "photometric needs a host of plugin ABI 1.3 or newer (facelab_sample's view and specular)");
     return FACELAB_ERROR;
   }
   return host->register_loss_term(registry, &kTerm);

@@ -1,27 +1,54 @@
-/* The photometric term's per-sample function (DESIGN.md §5): r_c = I_c(u, v) − a_c · Σ_k L_kc Y_k(n), the plate
-   against the rig's shading at the surface point the visibility buffer found, one residual per colour channel.
-   The plate's colour moves with the sample's projection (d_uv = ∇I); the shading moves with the normal, the
-   albedo and the light. Compiled for the device by the engine and for the host by the plugin. */
+/* The photometric term's per-sample function (DESIGN.md §5): the plate against the rig's shading at the surface
+   point the visibility buffer found, one residual per colour channel,
+     r_c = I_c(u, v) − a_c · Σ_k L_kc Y_k(n) − s · F(n·v) · Σ_k L_kc Ŷ_k(r),
+   the diffuse part and the engine's white specular lobe: the light's radiance along the mirrored view r
+   (Ŷ = radiance_sh) weighted by the actor's scale s and skin's Fresnel F (facelab_skin_fresnel). The plate's
+   colour moves with the sample's projection (d_uv = ∇I); the shading moves with the normal, the albedo, the light
+   and, through the view, the position. Compiled for the device by the engine and for the host by the plugin. */
 #ifndef FACELAB_PHOTOMETRIC_SAMPLE_H
 #define FACELAB_PHOTOMETRIC_SAMPLE_H
 
 FACELAB_SAMPLE_FN int photometric_sample(const facelab_sample* s, FACELAB_SAMPLE_PARAMS const float* params,
                                          float* residuals, facelab_sample_derivatives* d) {
-  for (int c = 0; c < 3; ++c) {
-    float irradiance = 0.0f;
-    for (int k = 0; k < 9; ++k) irradiance = irradiance + s->light[3 * k + c] * s->sh[k];
-    residuals[c] = s->plate[c] - s->albedo[c] * irradiance;
-    d->d_uv[c][0] = s->plate_du[c];
-    d->d_uv[c][1] = s->plate_dv[c];
+  (void)params;
+  const float* v = s->view;
+  const float* n = s->n;
+  const float nv = (n[0] * v[0] + n[1] * v[1]) + n[2] * v[2];
+  float dfresnel; /* ∂(sF)/∂(n·v) */
+  const float fresnel = s->specular * facelab_skin_fresnel(nv, &dfresnel);
+  dfresnel = s->specular * dfresnel;
+  const float inverse_distance = 1.0f / FACELAB_SAMPLE_SQRT((s->x[0] * s->x[0] + s->x[1] * s->x[1]) + s->x[2] * s->x[2]);
+  for (int ch = 0; ch < 3; ++ch) {
+    float irradiance = 0.0f, radiance = 0.0f;
+    for (int k = 0; k < 9; ++k) {
+      irradiance = irradiance + s->light[3 * k + ch] * s->sh[k];
+      radiance = radiance + s->light[3 * k + ch] * s->radiance_sh[k];
+    }
+    residuals[ch] = (s->plate[ch] - s->albedo[ch] * irradiance) - fresnel * radiance;
+    d->d_uv[ch][0] = s->plate_du[ch];
+    d->d_uv[ch][1] = s->plate_dv[ch];
+    /* ∂radiance/∂r, then the specular's derivatives along n and v (r = 2(n·v)n − v). */
+    float gr[3];
+    for (int j = 0; j < 3; ++j) {
+      float sum = 0.0f;
+      for (int k = 0; k < 9; ++k) sum = sum + s->light[3 * k + ch] * s->radiance_sh_dr[9 * j + k];
+      gr[j] = fresnel * sum;
+    }
+    const float gn = (gr[0] * n[0] + gr[1] * n[1]) + gr[2] * n[2];
+    float spec_v[3];
     for (int j = 0; j < 3; ++j) {
       float dn = 0.0f;
-      for (int k = 0; k < 9; ++k) dn = dn + s->light[3 * k + c] * s->sh_dn[9 * j + k];
-      d->d_n[c][j] = -s->albedo[c] * dn;
-      d->d_x[c][j] = 0.0f;
-      d->d_albedo[c][j] = j == c ? -irradiance : 0.0f;
+      for (int k = 0; k < 9; ++k) dn = dn + s->light[3 * k + ch] * s->sh_dn[9 * j + k];
+      const float spec_n = dfresnel * radiance * v[j] + 2.0f * (nv * gr[j] + v[j] * gn);
+      spec_v[j] = dfresnel * radiance * n[j] + (2.0f * n[j] * gn - gr[j]);
+      d->d_n[ch][j] = -s->albedo[ch] * dn - spec_n;
+      d->d_albedo[ch][j] = j == ch ? -irradiance : 0.0f;
     }
-    for (int i = 0; i < FACELAB_SAMPLE_LIGHT; ++i) d->d_light[c][i] = 0.0f;
-    for (int k = 0; k < 9; ++k) d->d_light[c][3 * k + c] = -s->albedo[c] * s->sh[k];
+    /* v = −x/|x|: ∂v/∂x = −(I − v vᵀ)/|x|, and the residual is minus the specular. */
+    const float vs = (v[0] * spec_v[0] + v[1] * spec_v[1]) + v[2] * spec_v[2];
+    for (int j = 0; j < 3; ++j) d->d_x[ch][j] = (spec_v[j] - v[j] * vs) * inverse_distance;
+    for (int i = 0; i < FACELAB_SAMPLE_LIGHT; ++i) d->d_light[ch][i] = 0.0f;
+    for (int k = 0; k < 9; ++k) d->d_light[ch][3 * k + ch] = -(s->albedo[ch] * s->sh[k] + fresnel * s->radiance_sh[k]);
   }
   return 3;
 }

@@ -97,7 +97,7 @@ static const facelab_landmark_detector detector = {
     TEST_STRUCT_SIZE, TEST_DETECTOR_NAME, "0.1.0", "test4", 4, 2, "corners of the box",
     create, destroy, model_id, detect, predict, set_frame};
 
-FACELAB_PLUGIN_EXPORT uint32_t facelab_plugin_abi_version(void) { return (TEST_ABI_MAJOR << 16) | 3u; }
+FACELAB_PLUGIN_EXPORT uint32_t facelab_plugin_abi_version(void) { return (TEST_ABI_MAJOR << 16) | 9u; }
 
 /* TEST_NO_REGISTER misspells the entry point, as a plugin author might. */
 #ifdef TEST_NO_REGISTER

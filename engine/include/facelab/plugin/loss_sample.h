@@ -16,9 +16,12 @@
 #ifdef __OPENCL_VERSION__
 #define FACELAB_SAMPLE_FN inline
 #define FACELAB_SAMPLE_PARAMS __constant
+#define FACELAB_SAMPLE_SQRT sqrt
 #else
+#include <math.h>
 #define FACELAB_SAMPLE_FN static inline
 #define FACELAB_SAMPLE_PARAMS
+#define FACELAB_SAMPLE_SQRT sqrtf /* float on both sides (link libm) */
 #endif
 
 #define FACELAB_SAMPLE_MAX_RESIDUALS 3
@@ -39,6 +42,18 @@ typedef struct facelab_sample {
    * so that a term shades exactly as the renderer does without a copy of the basis. */
   float sh[9];
   float sh_dn[27];
+  /* ABI 1.3. The view: v = −x/|x|, the unit vector from the sample to the camera, and r = 2(n·v)n − v, the
+   * direction the camera sees mirrored in the surface. radiance_sh[k] = (π/Â_l) Y_k(r): Σ_k light[3k + c] ·
+   * radiance_sh[k] is the radiance the SH light sends along −r (the light rows hold irradiance/π), what a
+   * specular lobe reflects; radiance_sh_dr[9j + k] = ∂radiance_sh[k]/∂r_j. A term chains ∂r/∂n and ∂r/∂x itself
+   * (∂v/∂x = −(I − v vᵀ)/|x|). `specular` is the actor's scale of the engine's specular lobe (the shot's
+   * actors[].specular: 1 skin's, 0 none), weighted by facelab_skin_fresnel below. Appended, so that a term built
+   * against ABI 1.2 reads the fields it knows. */
+  float view[3];
+  float reflection[3];
+  float radiance_sh[9];
+  float radiance_sh_dr[27];
+  float specular;
 } facelab_sample;
 
 typedef struct facelab_sample_derivatives {
@@ -48,5 +63,17 @@ typedef struct facelab_sample_derivatives {
   float d_albedo[FACELAB_SAMPLE_MAX_RESIDUALS][3];
   float d_light[FACELAB_SAMPLE_MAX_RESIDUALS][FACELAB_SAMPLE_LIGHT];
 } facelab_sample_derivatives;
+
+/* The engine's image model (DESIGN.md §5, docs/design.md §5) weighs its white specular lobe by Schlick's Fresnel
+ * reflectance of a dielectric with skin's F₀ (refractive index about 1.5): F(c) = F₀ + (1 − F₀)(1 − c)⁵ at
+ * c = n·v clamped to [0, 1]. Returns F and writes ∂F/∂(n·v) (0 where clamped): one definition for the renderer
+ * and the terms that shade as it does. */
+#define FACELAB_SKIN_F0 0.04f
+FACELAB_SAMPLE_FN float facelab_skin_fresnel(float nv, float* derivative) {
+  const float c = nv < 0.0f ? 0.0f : (nv > 1.0f ? 1.0f : nv);
+  const float g = 1.0f - c, g2 = g * g;
+  *derivative = nv > 0.0f && nv < 1.0f ? -5.0f * (1.0f - FACELAB_SKIN_F0) * (g2 * g2) : 0.0f;
+  return FACELAB_SKIN_F0 + (1.0f - FACELAB_SKIN_F0) * (g2 * g2 * g);
+}
 
 #endif

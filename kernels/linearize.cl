@@ -52,6 +52,7 @@ inline void linearize_sample(int s, __global const int* sample_triangles, __glob
                              const int* window, int robust_kind, float robust_scale, float term_weight,
                              __local float* residual, __local float (*g)[3], __local float (*normal_rows)[3],
                              __local float (*rotation)[3], __local float (*light_rows)[FACELAB_SAMPLE_LIGHT],
+                             __local float* specular_rows,
                              __local int* vertices,
                              __local float* barycentric, __global float* sample_albedo, float* cost) {
   const int t = sample_triangles[s];
@@ -67,6 +68,7 @@ inline void linearize_sample(int s, __global const int* sample_triangles, __glob
   facelab_sample_derivatives d;
   float r[FACELAB_SAMPLE_MAX_RESIDUALS];
   int count = 0;
+  for (int m = 0; m < FACELAB_SAMPLE_MAX_RESIDUALS; ++m) d.d_specular[m] = 0.0f;
   if (fl_sample_setup(camera_positions, normals, albedo, v, b1, b2, frame, plate, window, light, &sample))
     count = FACELAB_LOSS_SAMPLE(&sample, params, r, &d);
   int usable = count > 0 && count <= FACELAB_SAMPLE_MAX_RESIDUALS;
@@ -98,6 +100,7 @@ inline void linearize_sample(int s, __global const int* sample_triangles, __glob
       rotation[m][c] = scale * rm[c];
     }
     for (int k = 0; k < FACELAB_SAMPLE_LIGHT; ++k) light_rows[m][k] = scale > 0.0f ? scale * d.d_light[m][k] : 0.0f;
+    specular_rows[m] = scale > 0.0f ? scale * d.d_specular[m] : 0.0f;
   }
   for (int c = 0; c < 6; ++c) sample_albedo[6 * s + c] = albedo_gradient[c];
 }
@@ -117,6 +120,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
   __local float normal_rows[FL_ROWS][3];
   __local float rotation[FL_ROWS][3];
   __local float light_rows[FL_ROWS][FACELAB_SAMPLE_LIGHT];
+  __local float specular_rows[FL_ROWS];
   __local int vertices[FL_CHUNK][3];
   __local float barycentric[FL_CHUNK][3];
   __local float chunk_cost[FL_CHUNK][2];
@@ -157,6 +161,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
         linearize_sample(s, sample_triangles, sample_barycentrics, triangles, camera_positions, normals, albedo,
                          frame, light, params, plate, window, robust_kind, robust_scale, term_weight,
                          residual + row0, g + row0, normal_rows + row0, rotation + row0, light_rows + row0,
+                         specular_rows + row0,
                          vertices[lid], barycentric[lid], sample_albedo, sample_cost);
       } else {
         for (int m = 0; m < FACELAB_SAMPLE_MAX_RESIDUALS; ++m) {
@@ -167,6 +172,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
             rotation[row0 + m][c] = 0.0f;
           }
           for (int k = 0; k < FACELAB_SAMPLE_LIGHT; ++k) light_rows[row0 + m][k] = 0.0f;
+          specular_rows[row0 + m] = 0.0f;
         }
         for (int i = 0; i < 3; ++i) {
           vertices[lid][i] = -1; /* no sample: the fill writes zeros */
@@ -222,6 +228,8 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
           value = g[row][index];
         else if (kind == FL_COLUMN_LIGHT)
           value = light_rows[row][index];
+        else if (kind == FL_COLUMN_SPECULAR)
+          value = specular_rows[row];
         else
           value = residual[row];
         rows[row][column] = value;

@@ -5,7 +5,7 @@
 
    Parameters of one frame, in column order: pose (axis-angle r, then t), then "geometric" columns (expression
    weights and identity modes: each a combination of at most two rig shapes, which is how mouthClose = s·jawOpen
-   enters), then the 27 light coefficients. X_cam = Exp(r)·R₀·X_rig + t, so with the left Jacobian J_l of SO(3)
+   enters), then the 27 light coefficients, and last the actor's specular scale when it is solved. X_cam = Exp(r)·R₀·X_rig + t, so with the left Jacobian J_l of SO(3)
    ∂X_cam/∂r = −[X_cam − t]× J_l and, for the normal, ∂n/∂r = −[n]× J_l. A geometric column moves the normal
    too: most of an expression's signal on smooth skin is shading, so the rows carry the exact ∂n/∂θ of the
    interpolated vertex normal, chained from each vertex's ∂n_v/∂θ (kernels/normal_derivatives.cl). */
@@ -37,6 +37,7 @@
 #define FL_COLUMN_TRANSLATION 1
 #define FL_COLUMN_GEOMETRIC 2 /* Σ coefficient · shape delta (shape −1: none) */
 #define FL_COLUMN_LIGHT 3     /* index: 3k + c */
+#define FL_COLUMN_SPECULAR 4  /* the actor's specular scale (a per-actor column, as the identity's) */
 
 /* Robust losses: ρ(r) and the IRLS weight ρ'(r)/r, with ρ(r) = r²/2 near 0 for every kind. */
 #define FL_ROBUST_NONE 0

@@ -18,7 +18,7 @@ namespace {
 
 FrameColumns all_columns(const Rig& rig) {
   FrameColumns c;
-  c.pose = c.weights = c.light = c.identity = true;
+  c.pose = c.weights = c.light = c.identity = c.specular = true;
   c.expression_count = rig.expression_count();
   c.identity_modes = 50;
   return c;
@@ -65,7 +65,9 @@ class LinearizeIct : public ::testing::Test {
     return linearize_twin(term, samples_, window_, in, table);
   }
 
-  FrameParameters parameters() const { return {state_.pose, state_.weights, state_.identity, state_.light}; }
+  FrameParameters parameters() const {
+    return {state_.pose, state_.weights, state_.identity, state_.light, frame_.specular};
+  }
 
   test::RenderedFrame frame_{320, 240, 1.0f};  // with skin's specular lobe, so that every check covers it
   test::FrameState state_;
@@ -78,7 +80,7 @@ TEST_F(LinearizeIct, DeviceNormalEquationsEqualTheTwinsOnAnIctFrame) {
   const LossTerm term(host_, "photometric");
   const FrameColumns layout = all_columns(*frame_.rig);
   const NormalEquations d = device(term, layout), t = twin(term, layout);
-  ASSERT_EQ(d.columns, 6 + 53 + 27 + 50);
+  ASSERT_EQ(d.columns, 6 + 53 + 27 + 50 + 1);
   EXPECT_EQ(d.residuals, t.residuals);
   EXPECT_NEAR(d.cost, t.cost, 1e-4 * t.cost);
   double worst_h = 0, worst_g = 0;
@@ -184,7 +186,7 @@ TEST_F(LinearizeIct, GradientAgreesWithFiniteDifferencesInEveryBlock) {
   const LossTerm term(host_, "photometric", json::Value::parse(R"({"robust": {"kind": "huber", "scale": 0.1}})"));
   for (const BlockGradientCheck& c :
        check_device_term_gradient(term, *frame_.rig, 50, samples_, window_, frame_.albedo, parameters(),
-                                  all_columns(*frame_.rig), frame_.camera, frame_.specular)) {
+                                  all_columns(*frame_.rig), frame_.camera)) {
     std::printf("%s %-16s analytic %+.6e numeric %+.6e relative %.2e\n", c.term.c_str(), c.block.c_str(), c.analytic,
                 c.numeric, c.relative_error);
     EXPECT_LT(c.relative_error, 1e-3) << c.block;
@@ -196,7 +198,7 @@ TEST_F(LinearizeIct, GradientCheckFlagsATermWithAWrongDerivative) {
   int flagged = 0;
   for (const BlockGradientCheck& c :
        check_device_term_gradient(wrong, *frame_.rig, 50, samples_, window_, frame_.albedo, parameters(),
-                                  all_columns(*frame_.rig), frame_.camera, frame_.specular)) {
+                                  all_columns(*frame_.rig), frame_.camera)) {
     std::printf("%s %-16s relative %.2e\n", c.term.c_str(), c.block.c_str(), c.relative_error);
     if (c.relative_error > 1e-2) ++flagged;
     if (c.block == "light") EXPECT_LT(c.relative_error, 1e-3);  // its light derivative is right

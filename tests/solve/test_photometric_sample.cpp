@@ -1,6 +1,7 @@
 // The photometric term's per-sample function (plugins/losses/photometric/photometric_sample.h), diffuse plus the
 // white Fresnel-weighted specular lobe: its derivatives along the sample's position, normal and light agree with
-// finite differences of its residuals, the Lambertian derivatives fail the same comparison on a specular sample,
+// finite differences of its residuals (the actor's specular scale too), the Lambertian derivatives fail the same
+// comparison on a specular sample,
 // and an actor's scale of 0 is the Lambertian model.
 #include <gtest/gtest.h>
 
@@ -96,7 +97,7 @@ double disagreement(const LossTerm& term, const State& state, float h, const std
 }
 
 struct Check {
-  double position = 0, normal = 0, light = 0;
+  double position = 0, normal = 0, light = 0, specular = 0;
 };
 
 // Residuals at the actor's scale `specular`, derivatives taken at `derivative_specular`: the worst disagreement per
@@ -130,6 +131,10 @@ Check check(const LossTerm& residual, float specular, float derivative_specular)
         for (int c = 0; c < 3; ++c) st.n[c] = s.n[c] + h * t[c];
       }));
     }
+    const std::array<double, 3> ds = {d.d_specular[0], d.d_specular[1], d.d_specular[2]};
+    worst.specular = std::max(worst.specular, disagreement(residual, state, 0.05f, ds, [](State& st, float h) {
+      st.specular += h;
+    }));
     for (int i : {0, 4, 9, 14, 20, 26}) {
       const std::array<double, 3> dl = {d.d_light[0][i], d.d_light[1][i], d.d_light[2][i]};
       worst.light = std::max(worst.light, disagreement(residual, state, 0.05f, dl, [i](State& st, float h) {
@@ -148,10 +153,12 @@ class PhotometricSample : public ::testing::Test {
 TEST_F(PhotometricSample, DerivativesAgreeWithFiniteDifferencesAlongPositionNormalAndLight) {
   const LossTerm term(host_, "photometric");
   const Check c = check(term, 1.0f, 1.0f);
-  std::printf("worst relative disagreement: position %.2e normal %.2e light %.2e\n", c.position, c.normal, c.light);
+  std::printf("worst relative disagreement: position %.2e normal %.2e light %.2e specular %.2e\n", c.position,
+              c.normal, c.light, c.specular);
   EXPECT_LT(c.position, 1e-3);
   EXPECT_LT(c.normal, 1e-3);
   EXPECT_LT(c.light, 1e-3);
+  EXPECT_LT(c.specular, 1e-3);
 }
 
 TEST_F(PhotometricSample, TheLambertianDerivativesOfASpecularSampleAreFlagged) {

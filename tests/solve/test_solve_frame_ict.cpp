@@ -2,7 +2,8 @@
 // perturbed by about 1.4°, 6 mm and 0.05 in every weight, the photometric term with sparsity lowers the cost and
 // brings the pose toward the truth, and the weights stay in their box with mouthClose ≤ jawOpen; tracking starts a
 // frame from whichever of its neighbour's weights and its own init's fits the plate better; a light-only stage
-// reaches the truth's light within two iterations; a stage freeing only what a known actor is given is skipped.
+// reaches the truth's light within two iterations; a stage freeing only what a known actor is given is skipped; a
+// stage freeing the specular scale finds the plate's.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,6 +18,9 @@ namespace {
 
 class SolveFrameIct : public ::testing::Test {
  protected:
+  // specular: the plate's skin (the fixture's frame), 0 the Lambertian model.
+  explicit SolveFrameIct(float specular = 0.0f) : frame_(320, 240, specular) {}
+
   ActorState start(double amount) {
     const test::FrameState p = frame_.perturbed(amount);
     ActorState state;
@@ -30,6 +34,7 @@ class SolveFrameIct : public ::testing::Test {
     state.identity = frame_.truth.identity;
     state.albedo = frame_.albedo;
     state.light = frame_.truth.light;
+    state.specular = frame_.specular;
     state.keyframes = {0};
     return state;
   }
@@ -39,7 +44,6 @@ class SolveFrameIct : public ::testing::Test {
     in.rig = frame_.rig.get();
     in.camera = frame_.camera;
     in.plate = [this](int) -> const Image& { return frame_.plate; };
-    in.specular = frame_.specular;
     in.solve_identity = false;
     return in;
   }
@@ -85,7 +89,7 @@ class SolveFrameIct : public ::testing::Test {
     return w;
   }
 
-  test::RenderedFrame frame_{320, 240};
+  test::RenderedFrame frame_;
   PluginHost host_{{FACELAB_TEST_PLUGIN_DIR}};
 };
 
@@ -250,6 +254,40 @@ TEST_F(SolveFrameIct, ALightOnlyStageReachesTheTruthsLightInTwoIterations) {
     }
   std::printf("light after two iterations: relative error %.3g\n", std::sqrt(error / norm));
   EXPECT_LT(std::sqrt(error / norm), 0.01);
+}
+
+// The plate's skin is oilier than the shot says: a lobe of scale 1.6 against the start's 1.
+class SolveSpecularIct : public SolveFrameIct {
+ protected:
+  SolveSpecularIct() : SolveFrameIct(1.6f) {}
+};
+
+TEST_F(SolveSpecularIct, AStageFreeingTheSpecularScaleFindsThePlates) {
+  SolveStage stage;
+  stage.name = "light+pose+specular";
+  stage.blocks.light = stage.blocks.pose = stage.blocks.specular = true;
+  stage.iterations = 6;
+  stage.levels = {1, 0};
+  ActorSolver solver(frame_.context, host_, photometric_only(), inputs());
+  ActorState state = start(0.5);
+  state.specular = 1.0;
+  const StageReport report = solver.solve_keyframes(state, stage);
+  std::printf("specular 1 -> %.4f (the plate's 1.6) in %d iterations, cost at %s\n", state.specular,
+              report.iterations, report.level_costs().c_str());
+  EXPECT_NEAR(state.specular, 1.6, 0.08);
+}
+
+TEST_F(SolveSpecularIct, AStageThatDoesNotFreeItKeepsTheShotsScale) {
+  SolveStage stage;
+  stage.name = "light+pose";
+  stage.blocks.light = stage.blocks.pose = true;
+  stage.iterations = 3;
+  stage.levels = {0};
+  ActorSolver solver(frame_.context, host_, photometric_only(), inputs());
+  ActorState state = start(0.5);
+  state.specular = 1.0;
+  solver.solve_keyframes(state, stage);
+  EXPECT_EQ(state.specular, 1.0);
 }
 
 }  // namespace

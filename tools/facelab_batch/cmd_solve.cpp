@@ -92,7 +92,7 @@ SolvedActor solved_actor(const ActorSpec& spec, const Rig& rig, const ActorState
   a.identity = state.identity;
   a.albedo = albedo_file;
   a.light = to_light(state.light);
-  a.specular = spec.specular;
+  a.specular = state.specular;
   for (const ActorFrame& f : state.frames) {
     SolvedFrame s;
     s.frame = f.frame;
@@ -152,6 +152,7 @@ std::optional<ActorState> read_checkpoint(const fs::path& out, const ActorSpec& 
   state.identity = a->identity;
   state.light = a->light ? from_light(*a->light) : ShLight{};
   state.albedo = read_vertex_albedo(files.solution.parent_path() / a->albedo, rig.vertex_count);
+  state.specular = a->specular;
   const auto keyframes = o.get<std::vector<int>>("keyframes");
   const auto tracked = o.get<std::vector<int>>("tracked");
   for (const SolvedFrame& f : a->frames) {
@@ -313,6 +314,7 @@ int run_solve(const std::vector<std::string>& args, const GlobalOptions& global)
         state.identity[k] = start->identity[k];
       state.albedo = default_albedo(rig);
       state.light = constant_light(1.0f, 1.0f, 1.0f);
+      state.specular = spec.specular;
       if (spec.identity != "unknown" && spec.identity != "rig") {
         const Solution known = read_solution(spec.identity);
         if (const SolvedActor* k = known.find_actor(spec.name); k && !k->albedo.empty()) {
@@ -342,7 +344,6 @@ int run_solve(const std::vector<std::string>& args, const GlobalOptions& global)
     inputs.rig = &rig;
     inputs.camera = shot.camera;
     inputs.solve_identity = spec.identity == "unknown";
-    inputs.specular = static_cast<float>(spec.specular);
     inputs.solve_albedo = !known_albedo && !(resumed && spec.identity != "unknown" && spec.identity != "rig");
     inputs.plate = [&plates](int frame) -> const Image& { return plates.frame(frame); };
     if (!occluders.empty()) inputs.occluders = [&, name = spec.name](int frame) { return occluder_depth(name, frame); };

@@ -16,10 +16,12 @@ struct FrameParameters {
   std::vector<double> weights;   // weight parameters (WeightCoupling: mouthClose as s)
   std::vector<double> identity;  // the actor's, identity_modes long
   ShLight light{};
+  float specular = 1.0f;         // the actor's specular scale
 };
 
 struct BlockGradientCheck {
-  std::string term, block;  // "photometric", "pose rotation" / "pose translation" / "weights" / "light" / "identity"
+  std::string term, block;  // "photometric", "pose rotation" / "pose translation" / "weights" / "light" / "identity" /
+                            // "specular"
   double analytic = 0;      // g · d along a fixed pseudo-random unit direction d in the block
   double numeric = 0;       // (C(θ + h d) − C(θ − h d)) / 2h
   double gradient_norm = 0;   // |g| over the block
@@ -30,11 +32,12 @@ struct BlockGradientCheck {
 
 // For a device term at frozen samples, through the twin (the rig and its vertex normals evaluated on the host at
 // every moved state: the full model, normals included, as the Jacobian differentiates it). The cost is λΣρ(r) with the
-// term's robust loss, whose gradient is the IRLS-weighted JᵀWr. Blocks the layout leaves out are skipped.
+// term's robust loss, whose gradient is the IRLS-weighted JᵀWr. Blocks the layout leaves out are skipped, and so are
+// those the term's cost does not depend on (gradient and difference both exactly 0).
 std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term, const Rig& rig, int identity_modes,
                                                            const SurfaceSamples& samples, const PlateWindow& plate,
                                                            const std::vector<float>& albedo,
                                                            const FrameParameters& at, const FrameColumns& layout,
-                                                           const Intrinsics& camera, float specular);
+                                                           const Intrinsics& camera);
 
 }  // namespace facelab

@@ -20,12 +20,14 @@ namespace facelab {
 // Which blocks one frame's rows span, in the kernel's column order: pose (6: r, t), weights (one per
 // expression), light (27), identity (the evaluator's modes). Inactive blocks have no columns.
 struct FrameColumns {
-  bool pose = true, weights = false, light = false, identity = false;
+  // specular: the actor's scale of the specular lobe, one column after the identity's.
+  bool pose = true, weights = false, light = false, identity = false, specular = false;
   int expression_count = 0, identity_modes = 0;
   int count() const;
   int weights_offset() const;   // −1 when inactive
   int light_offset() const;
   int identity_offset() const;
+  int specular_offset() const;
 };
 
 // The weights block's parameters: w_j itself, except mouthClose, whose parameter is s ∈ [0, 1] with

@@ -27,7 +27,8 @@ struct ActorSpec {
   std::string landmark_plugin;       // actors[].landmarks.plugin; empty = the policy's default
   json::Value landmarks_config;      // the whole actors[].landmarks object, for the plugin
   // actors[].specular: the scale of the image model's white specular lobe (docs/design.md §5): 1 skin's
-  // Fresnel reflectance, 0 the Lambertian model, more for oily skin. Given, not solved.
+  // Fresnel reflectance, 0 the Lambertian model, more for oily skin. The solve's start, solved by a stage
+  // that frees "specular".
   double specular = 1.0;
 };
 

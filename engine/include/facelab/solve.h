@@ -25,7 +25,9 @@ namespace facelab {
 
 // Which parameter blocks a stage frees (DESIGN.md §6); the others stay frozen.
 struct StageBlocks {
-  bool pose = false, weights = false, light = false, albedo = false, identity = false;
+  // specular: the actor's scale of the specular lobe, with a gradient only, as the albedo: a Gauss-Newton update
+  // after each accepted step (its residuals are linear in it), within [0, 10].
+  bool pose = false, weights = false, light = false, albedo = false, identity = false, specular = false;
   static StageBlocks parse(const json::Value& names, const std::string& file, const std::string& key);
   std::string text() const;  // "light+pose+weights"
 };
@@ -87,6 +89,8 @@ struct ActorState {
   std::vector<double> identity;    // the rig's solver modes
   std::vector<float> albedo;       // 3 per rig vertex
   ShLight light{};                 // the shared (keyframe) light
+  double specular = 1.0;           // the actor's specular scale (docs/design.md §5): the shot's, then solved
+                                   // by the stages that free "specular"
   std::vector<int> keyframes;      // indices into frames
   std::string stage;               // the last stage completed ("init", "keyframes:all", "tracking", "windows")
 };
@@ -126,7 +130,6 @@ struct ActorInputs {
   std::function<std::vector<float>(int frame)> occluders;
   bool solve_identity = true;      // an unknown actor
   bool solve_albedo = true;        // false: a known actor's albedo (from the solution its identity came from)
-  float specular = 1.0f;           // the actor's specular scale (ActorSpec::specular), given, not solved
 };
 
 class ActorSolver {

@@ -19,9 +19,9 @@ struct TwinState {
 class TwinCost {
  public:
   TwinCost(const LossTerm& term, const Rig& rig, int identity_modes, const SurfaceSamples& samples,
-           const PlateWindow& plate, const std::vector<float>& albedo, const Intrinsics& camera, float specular)
+           const PlateWindow& plate, const std::vector<float>& albedo, const Intrinsics& camera)
       : term_(term), rig_(rig), modes_(identity_modes), samples_(samples), plate_(plate), albedo_(albedo),
-        camera_(camera), specular_(specular), coupling_(WeightCoupling::of(rig.expression_names)) {
+        camera_(camera), coupling_(WeightCoupling::of(rig.expression_names)) {
     deltas_ = vertex_major_deltas(rig, identity_modes);
     adjacency_ = build_vertex_triangles(rig.triangles, rig.vertex_count, opaque_triangles(rig));
     sample_vertices_ = samples.vertices(rig.triangles, rig.vertex_count);
@@ -46,7 +46,7 @@ class TwinCost {
     in.pose = p.pose;
     in.camera = camera_;
     in.light = p.light;
-    in.specular = specular_;
+    in.specular = p.specular;
     return in;
   }
 
@@ -88,7 +88,6 @@ class TwinCost {
   const PlateWindow& plate_;
   const std::vector<float>& albedo_;
   Intrinsics camera_;
-  float specular_;
   WeightCoupling coupling_;
   std::vector<float> deltas_;
   VertexTriangles adjacency_;
@@ -101,8 +100,8 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
                                                            const SurfaceSamples& samples, const PlateWindow& plate,
                                                            const std::vector<float>& albedo,
                                                            const FrameParameters& at, const FrameColumns& layout,
-                                                           const Intrinsics& camera, float specular) {
-  const TwinCost twin(term, rig, identity_modes, samples, plate, albedo, camera, specular);
+                                                           const Intrinsics& camera) {
+  const TwinCost twin(term, rig, identity_modes, samples, plate, albedo, camera);
   const NormalEquations eq = twin.linearize(at, layout);
   struct Block {
     const char* name;
@@ -117,6 +116,7 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
   if (layout.weights) blocks.push_back({"weights", layout.weights_offset(), layout.expression_count, 5e-3});
   if (layout.light) blocks.push_back({"light", layout.light_offset(), 27, 2e-2});
   if (layout.identity) blocks.push_back({"identity", layout.identity_offset(), layout.identity_modes, 5e-2});
+  if (layout.specular) blocks.push_back({"specular", layout.specular_offset(), 1, 2e-2});
 
   std::vector<BlockGradientCheck> out;
   for (const Block& b : blocks) {
@@ -138,6 +138,8 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
           p.weights[column - layout.weights_offset()] += delta;
         else if (layout.light && column >= layout.light_offset() && column < layout.light_offset() + 27)
           p.light[(column - layout.light_offset()) / 3][(column - layout.light_offset()) % 3] += static_cast<float>(delta);
+        else if (layout.specular && column == layout.specular_offset())
+          p.specular += static_cast<float>(delta);
         else if (layout.identity)
           p.identity[column - layout.identity_offset()] += delta;
       }
@@ -154,7 +156,8 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
     check.gradient_norm = std::sqrt(gradient_norm);
     check.numeric = (twin.cost(moved(b.step)) - twin.cost(moved(-b.step))) / (2 * b.step);
     const double scale = std::max(check.gradient_norm, std::fabs(check.numeric));
-    check.relative_error = scale > 0 ? std::fabs(check.analytic - check.numeric) / scale : 0.0;
+    if (scale == 0) continue;  // the term does not depend on the block (a term without the specular lobe)
+    check.relative_error = std::fabs(check.analytic - check.numeric) / scale;
     out.push_back(check);
   }
   return out;

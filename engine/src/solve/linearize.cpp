@@ -151,7 +151,8 @@ std::vector<int> SurfaceSamples::vertices(const std::vector<std::int32_t>& rig_t
 }
 
 int FrameColumns::count() const {
-  return (pose ? 6 : 0) + (weights ? expression_count : 0) + (light ? 27 : 0) + (identity ? identity_modes : 0);
+  return (pose ? 6 : 0) + (weights ? expression_count : 0) + (light ? 27 : 0) + (identity ? identity_modes : 0) +
+         (specular ? 1 : 0);
 }
 int FrameColumns::weights_offset() const { return weights ? (pose ? 6 : 0) : -1; }
 int FrameColumns::light_offset() const {
@@ -159,6 +160,9 @@ int FrameColumns::light_offset() const {
 }
 int FrameColumns::identity_offset() const {
   return identity ? (pose ? 6 : 0) + (weights ? expression_count : 0) + (light ? 27 : 0) : -1;
+}
+int FrameColumns::specular_offset() const {
+  return specular ? count() - 1 : -1;
 }
 
 WeightCoupling WeightCoupling::of(const std::vector<std::string>& expressions) {
@@ -224,6 +228,7 @@ ColumnTable ColumnTable::build(const FrameColumns& layout, const WeightCoupling&
     for (int k = 0; k < 27; ++k) add(FL_COLUMN_LIGHT, k, -1, 0, -1, 0);
   if (layout.identity)
     for (int k = 0; k < layout.identity_modes; ++k) add(FL_COLUMN_GEOMETRIC, k, k, 1.0f, -1, 0);
+  if (layout.specular) add(FL_COLUMN_SPECULAR, 0, -1, 0, -1, 0);
   return t;
 }
 
@@ -582,6 +587,8 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
           row[c] = g[index];
         } else if (ckind == FL_COLUMN_LIGHT) {
           row[c] = d.d_light[m][index];
+        } else if (ckind == FL_COLUMN_SPECULAR) {
+          row[c] = d.d_specular[m];
         } else {
           float direction[3], turn[3];
           fl_column_directions(frame.normal_derivatives->data(), columns, c, v, w, direction, turn);

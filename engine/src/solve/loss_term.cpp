@@ -100,6 +100,7 @@ std::vector<float> LossTerm::parameters() const {
 
 int LossTerm::sample(const facelab_sample& s, const float* params, float* residuals,
                      facelab_sample_derivatives& d) const {
+  for (float& v : d.d_specular) v = 0.0f;  // ABI 1.3: left alone by a term that does not shade with the lobe
   return descriptor_->sample(&s, params, residuals, &d);
 }
 

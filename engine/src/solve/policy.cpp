@@ -20,8 +20,9 @@ StageBlocks StageBlocks::parse(const json::Value& names, const std::string& file
     else if (name == "light") b.light = true;
     else if (name == "albedo") b.albedo = true;
     else if (name == "identity") b.identity = true;
+    else if (name == "specular") b.specular = true;
     else
-      throw Error(ErrorKind::kFormat, "expected pose, weights, light, albedo or identity")
+      throw Error(ErrorKind::kFormat, "expected pose, weights, light, albedo, identity or specular")
           .file(file).key(key + "[" + std::to_string(i) + "]");
   }
   return b;
@@ -30,7 +31,7 @@ StageBlocks StageBlocks::parse(const json::Value& names, const std::string& file
 std::string StageBlocks::text() const {
   std::string t;
   for (auto [on, name] : {std::pair{light, "light"}, {pose, "pose"}, {weights, "weights"}, {albedo, "albedo"},
-                          {identity, "identity"}})
+                          {identity, "identity"}, {specular, "specular"}})
     if (on) t += (t.empty() ? "" : "+") + std::string(name);
   return t.empty() ? "nothing" : t;
 }

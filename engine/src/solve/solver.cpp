@@ -26,6 +26,7 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMaxSpecular = 10.0;  // the shot's range of actors[].specular
 
 // The plate at pyramid level l: 2×2 box averages, level by level (DESIGN.md §4: size ⌈W/2ˡ⌉ × ⌈H/2ˡ⌉, a
 // missing last column or row repeats the edge).
@@ -77,7 +78,7 @@ struct Problem {
   bool temporal = false;     // host terms include `temporal`
   int level = 0;
   Intrinsics camera;
-  int shared_light_column = -1, identity_column = -1, columns = 0;
+  int shared_light_column = -1, identity_column = -1, specular_column = -1, columns = 0;
 };
 
 struct Linearization {
@@ -93,7 +94,6 @@ struct ActorSolver::Impl {
   Impl(compute::Context& c, const PluginHost& plugins, const SolvePolicy& p, ActorInputs i)
       : context(c), policy(p), in(std::move(i)), rig(*in.rig), modes(in.solve_identity ? rig.solve_identity_modes() : rig.identity_count()),
         coupling(WeightCoupling::of(rig.expression_names)), device(c, rig, modes) {
-    device.set_specular(in.specular);
     for (auto it = policy.terms.begin(); it != policy.terms.end(); ++it) {
       auto term = std::make_unique<LossTerm>(plugins, it.key(), it.value(), "", "solve.terms." + it.key());
       if (term->device()) {
@@ -227,6 +227,7 @@ struct ActorSolver::Impl {
     }
     if (blocks.light && shared_light) p.shared_light_column = column, column += 27;
     if (blocks.identity && in.solve_identity) p.identity_column = column, column += modes;
+    if (blocks.specular) p.specular_column = column, column += 1;
     p.columns = column;
     return p;
   }
@@ -247,6 +248,7 @@ struct ActorSolver::Impl {
     if (p.shared_light_column >= 0)
       for (int k = 0; k < 27; ++k) x[p.shared_light_column + k] = state.light[k / 3][k % 3];
     if (p.identity_column >= 0) std::copy(state.identity.begin(), state.identity.end(), x.begin() + p.identity_column);
+    if (p.specular_column >= 0) x[p.specular_column] = state.specular;
     return x;
   }
 
@@ -264,6 +266,7 @@ struct ActorSolver::Impl {
       for (int k = 0; k < 27; ++k) state.light[k / 3][k % 3] = static_cast<float>(x[p.shared_light_column + k]);
     if (p.identity_column >= 0)
       std::copy(x.begin() + p.identity_column, x.begin() + p.identity_column + modes, state.identity.begin());
+    if (p.specular_column >= 0) state.specular = x[p.specular_column];
   }
 
   void bounds(const Problem& p, std::vector<double>& lo, std::vector<double>& hi) const {
@@ -272,6 +275,7 @@ struct ActorSolver::Impl {
     for (const FrameSlot& s : p.frames)
       if (s.weights >= 0)
         for (int j = 0; j < rig.expression_count(); ++j) lo[s.weights + j] = 0, hi[s.weights + j] = 1;
+    if (p.specular_column >= 0) lo[p.specular_column] = 0, hi[p.specular_column] = kMaxSpecular;
   }
 
   FrameColumns local_layout(const Problem& p, const FrameSlot& s) const {
@@ -280,6 +284,7 @@ struct ActorSolver::Impl {
     c.weights = s.weights >= 0;
     c.light = s.light >= 0 || p.shared_light_column >= 0;
     c.identity = p.identity_column >= 0;
+    c.specular = p.specular_column >= 0;
     c.expression_count = rig.expression_count();
     c.identity_modes = modes;
     return c;
@@ -293,6 +298,7 @@ struct ActorSolver::Impl {
     const int light = s.light >= 0 ? s.light : p.shared_light_column;
     for (int k = 0; k < 27 && light >= 0; ++k) map.push_back(light + k);
     for (int k = 0; k < modes && p.identity_column >= 0; ++k) map.push_back(p.identity_column + k);
+    if (p.specular_column >= 0) map.push_back(p.specular_column);
     return map;
   }
 
@@ -412,6 +418,7 @@ struct ActorSolver::Impl {
     for (int k = 0; k < 27; ++k) light[k] = state.light[k / 3][k % 3];
     add(FACELAB_BLOCK_LIGHT, -1, light, p.shared_light_column);
     add(FACELAB_BLOCK_IDENTITY, -1, state.identity, p.identity_column);
+    add(FACELAB_BLOCK_SPECULAR, -1, {state.specular}, p.specular_column);
     for (std::size_t i = 0; i < hv.blocks.size(); ++i) hv.blocks[i].values = hv.values[i].data();
     hv.names.clear();
     for (const auto& n : rig.expression_names) hv.names.push_back(n.c_str());
@@ -558,6 +565,7 @@ struct ActorSolver::Impl {
   }
 
   Linearization linearize(Problem& p, const ActorState& state, bool albedo) {
+    device.set_specular(static_cast<float>(state.specular));
     Linearization lin;
     lin.hessian = Eigen::MatrixXd::Zero(p.columns, p.columns);
     lin.gradient = Eigen::VectorXd::Zero(p.columns);
@@ -604,6 +612,7 @@ struct ActorSolver::Impl {
 
   // The problem's cost at the frozen samples; `host` false: the image terms' alone.
   double cost(Problem& p, const ActorState& state, bool host = true) {
+    device.set_specular(static_cast<float>(state.specular));
     const auto start = Clock::now();
     double total = 0;
     for (FrameSlot& s : p.frames) {
@@ -707,6 +716,7 @@ struct ActorSolver::Impl {
       state.frames.swap(trial.frames);
       state.light = trial.light;
       state.identity = trial.identity;
+      state.specular = trial.specular;
       level.after = trial_cost;
       if (p.blocks.albedo && in.solve_albedo) update_albedo(state, lin.albedo);
       if (small && !p.blocks.albedo) break;
@@ -739,11 +749,11 @@ struct ActorSolver::Impl {
   void gradient_checks(Problem& p, const ActorState& state, StageReport& report) {
     const FrameSlot& s = p.frames.front();
     const ActorFrame& f = state.frames[s.index];
-    FrameParameters at{f.pose, coupling.parameters(f.weights), state.identity, light_of(p, state, s.index)};
+    FrameParameters at{f.pose, coupling.parameters(f.weights), state.identity, light_of(p, state, s.index),
+                       static_cast<float>(state.specular)};
     for (const auto& term : device_terms) {
       for (const BlockGradientCheck& c :
-           check_device_term_gradient(*term, rig, modes, s.samples, s.window, state.albedo, at, local_layout(p, s), p.camera,
-                                      device.specular())) {
+           check_device_term_gradient(*term, rig, modes, s.samples, s.window, state.albedo, at, local_layout(p, s), p.camera)) {
         char line[160];
         std::snprintf(line, sizeof line, "%s %s %.2e", c.term.c_str(), c.block.c_str(), c.relative_error);
         report.gradient_checks.push_back(line);
@@ -898,7 +908,7 @@ StageReport ActorSolver::solve_keyframes(ActorState& state, const SolveStage& st
   // A stage whose blocks are all given for this actor (a known actor's identity and albedo) has nothing to
   // solve. One policy serves the known and the unknown actors of a shot, so it is skipped, not refused.
   const StageBlocks& b = stage.blocks;
-  if (!b.pose && !b.weights && !b.light && !(b.identity && m.in.solve_identity)) {
+  if (!b.pose && !b.weights && !b.light && !b.specular && !(b.identity && m.in.solve_identity)) {
     log::warning("solve: ", report.name, " (", stage.blocks.text(),
                  ") frees no block of this actor that is solved (its identity and albedo are given); skipped");
     return report;

@@ -42,7 +42,8 @@ static const facelab_loss_term kTerm = {
     "the plate against the rig's shading (SH diffuse and the actor's specular lobe) at the visibility buffer's "
     "surface samples, per RGB channel",
     FACELAB_LOSS_DEVICE,
-    FACELAB_BLOCK_POSE | FACELAB_BLOCK_WEIGHTS | FACELAB_BLOCK_LIGHT | FACELAB_BLOCK_ALBEDO | FACELAB_BLOCK_IDENTITY,
+    FACELAB_BLOCK_POSE | FACELAB_BLOCK_WEIGHTS | FACELAB_BLOCK_LIGHT | FACELAB_BLOCK_ALBEDO | FACELAB_BLOCK_IDENTITY |
+        FACELAB_BLOCK_SPECULAR,
     kConfigKeys,
     create,
     destroy,
@@ -58,7 +59,8 @@ FACELAB_PLUGIN_EXPORT int facelab_plugin_register(const facelab_host_api* host, 
   if (host->abi_version < FACELAB_PLUGIN_ABI_VERSION ||
       host->struct_size < offsetof(facelab_host_api, register_loss_term) + sizeof(host->register_loss_term) ||
       !host->register_loss_term) {
-    host->set_error(host->host, "photometric needs a host of plugin ABI 1.3 or newer (facelab_sample's view and specular)");
+    host->set_error(host->host,
+                    "photometric needs a host of plugin ABI 1.3 or newer (facelab_sample's view and specular)");
     return FACELAB_ERROR;
   }
   return host->register_loss_term(registry, &kTerm);

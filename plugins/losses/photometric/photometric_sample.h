@@ -3,8 +3,9 @@
      r_c = I_c(u, v) − a_c · Σ_k L_kc Y_k(n) − s · F(n·v) · Σ_k L_kc Ŷ_k(r),
    the diffuse part and the engine's white specular lobe: the light's radiance along the mirrored view r
    (Ŷ = radiance_sh) weighted by the actor's scale s and skin's Fresnel F (facelab_skin_fresnel). The plate's
-   colour moves with the sample's projection (d_uv = ∇I); the shading moves with the normal, the albedo, the light
-   and, through the view, the position. Compiled for the device by the engine and for the host by the plugin. */
+   colour moves with the sample's projection (d_uv = ∇I); the shading moves with the normal, the albedo, the light,
+   the scale s and, through the view, the position. Compiled for the device by the engine and for the host by the
+   plugin. */
 #ifndef FACELAB_PHOTOMETRIC_SAMPLE_H
 #define FACELAB_PHOTOMETRIC_SAMPLE_H
 
@@ -15,9 +16,11 @@ FACELAB_SAMPLE_FN int photometric_sample(const facelab_sample* s, FACELAB_SAMPLE
   const float* n = s->n;
   const float nv = (n[0] * v[0] + n[1] * v[1]) + n[2] * v[2];
   float dfresnel; /* ∂(sF)/∂(n·v) */
-  const float fresnel = s->specular * facelab_skin_fresnel(nv, &dfresnel);
+  const float skin = facelab_skin_fresnel(nv, &dfresnel);
+  const float fresnel = s->specular * skin;
   dfresnel = s->specular * dfresnel;
-  const float inverse_distance = 1.0f / FACELAB_SAMPLE_SQRT((s->x[0] * s->x[0] + s->x[1] * s->x[1]) + s->x[2] * s->x[2]);
+  const float distance2 = (s->x[0] * s->x[0] + s->x[1] * s->x[1]) + s->x[2] * s->x[2];
+  const float inverse_distance = 1.0f / FACELAB_SAMPLE_SQRT(distance2);
   for (int ch = 0; ch < 3; ++ch) {
     float irradiance = 0.0f, radiance = 0.0f;
     for (int k = 0; k < 9; ++k) {
@@ -25,6 +28,7 @@ FACELAB_SAMPLE_FN int photometric_sample(const facelab_sample* s, FACELAB_SAMPLE
       radiance = radiance + s->light[3 * k + ch] * s->radiance_sh[k];
     }
     residuals[ch] = (s->plate[ch] - s->albedo[ch] * irradiance) - fresnel * radiance;
+    d->d_specular[ch] = -skin * radiance;
     d->d_uv[ch][0] = s->plate_du[ch];
     d->d_uv[ch][1] = s->plate_dv[ch];
     /* ∂radiance/∂r, then the specular's derivatives along n and v (r = 2(n·v)n − v). */

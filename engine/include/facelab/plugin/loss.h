@@ -22,7 +22,8 @@ typedef enum facelab_block_kind {
   FACELAB_BLOCK_WEIGHTS = 1u << 1,  /* per frame: one per rig expression, in [0, 1] (see `weights` below) */
   FACELAB_BLOCK_LIGHT = 1u << 2,    /* per frame or per shot: 27 SH coefficients, light[3k + c] */
   FACELAB_BLOCK_ALBEDO = 1u << 3,   /* per actor: RGB per vertex (gradient only) */
-  FACELAB_BLOCK_IDENTITY = 1u << 4  /* per actor: the rig's solver_modes identity weights α */
+  FACELAB_BLOCK_IDENTITY = 1u << 4, /* per actor: the rig's solver_modes identity weights α */
+  FACELAB_BLOCK_SPECULAR = 1u << 5  /* per actor (ABI 1.3): the scale s of the image model's specular lobe (1) */
 } facelab_block_kind;
 
 typedef enum facelab_loss_kind { FACELAB_LOSS_DEVICE = 1, FACELAB_LOSS_HOST = 2 } facelab_loss_kind;

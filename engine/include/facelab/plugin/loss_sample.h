@@ -7,9 +7,10 @@
  *
  * returns how many residuals (at most FACELAB_SAMPLE_MAX_RESIDUALS) it wrote, and for each residual m its
  * derivatives with respect to the per-sample quantities; the engine chains them to the parameters:
- *   ∂r/∂θ = (d_uv · ∂π/∂X + d_x) · ∂X/∂θ + d_n · ∂n/∂θ + d_albedo · ∂a/∂θ + d_light · ∂L/∂θ.
- * Fill every derivative of every residual written (the engine does not clear them). No float3 here: the
- * layout is the same on every device and in C. Symbols carry the plugin's name as prefix. */
+ *   ∂r/∂θ = (d_uv · ∂π/∂X + d_x) · ∂X/∂θ + d_n · ∂n/∂θ + d_albedo · ∂a/∂θ + d_light · ∂L/∂θ
+ *           + d_specular · ∂s/∂θ.
+ * Fill every derivative of every residual written (the engine does not clear them, d_specular aside). No float3
+ * here: the layout is the same on every device and in C. Symbols carry the plugin's name as prefix. */
 #ifndef FACELAB_PLUGIN_LOSS_SAMPLE_H
 #define FACELAB_PLUGIN_LOSS_SAMPLE_H
 
@@ -62,6 +63,9 @@ typedef struct facelab_sample_derivatives {
   float d_n[FACELAB_SAMPLE_MAX_RESIDUALS][3];
   float d_albedo[FACELAB_SAMPLE_MAX_RESIDUALS][3];
   float d_light[FACELAB_SAMPLE_MAX_RESIDUALS][FACELAB_SAMPLE_LIGHT];
+  /* ABI 1.3: ∂r/∂s along the actor's specular scale s (`specular` above). The engine sets it to 0 before the
+   * call, so that a term that does not shade with the lobe leaves it alone. */
+  float d_specular[FACELAB_SAMPLE_MAX_RESIDUALS];
 } facelab_sample_derivatives;
 
 /* The engine's image model (DESIGN.md §5, docs/design.md §5) weighs its white specular lobe by Schlick's Fresnel

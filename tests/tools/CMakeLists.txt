@@ -92,6 +92,11 @@ add_test(NAME cli.solve_keeps_every_mode_of_a_known_identity
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_known_identity.sh $<TARGET_FILE:facelab_batch> ${_init})
 set_tests_properties(cli.solve_keeps_every_mode_of_a_known_identity PROPERTIES LABELS "rig;integration"
   FIXTURES_REQUIRED known_actor_init ENVIRONMENT "${FACELAB_TEST_ENVIRONMENT}")
+# The shot's specular scale is the solve's (no default stage frees it), and the solution records it.
+add_test(NAME cli.solve_records_the_shots_specular_scale
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/solve_specular_scale.sh $<TARGET_FILE:facelab_batch> ${_init})
+set_tests_properties(cli.solve_records_the_shots_specular_scale PROPERTIES LABELS "rig;integration"
+  FIXTURES_REQUIRED known_actor_init ENVIRONMENT "${FACELAB_TEST_ENVIRONMENT}")
 
 # The solve: its refusals, then the whole policy on the init's synthetic shot (4 frames, 320x240, dlib68 init),
 # and on the two-actor shot, each actor in its own region.

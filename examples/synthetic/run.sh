@@ -23,7 +23,7 @@ mkdir -p "$POCL_CACHE_DIR"
 batch=$build_dir/bin/facelab_batch
 out=out/synthetic
 "$batch" synth --rig assets/ict-facekit/rig.json --out "$out/shot" --frames "$frames" --size "$size" --seed "$seed" \
-  --identity-modes 50 "$@"
+  --identity-modes 50 --specular 1 "$@"
 solve() { "$batch" solve "$out/shot/shot.json" --out "$out/solve" --plugin mediapipe478 "$@" 2>&1 | tee "$out/solve.log"; }
 if ! solve "$@"; then
   # The first run calibrates the rig's mediapipe478 embedding (cached), as run-shot.sh does.

@@ -277,6 +277,17 @@ TEST_F(SolveSpecularIct, AStageFreeingTheSpecularScaleFindsThePlates) {
   EXPECT_NEAR(state.specular, 1.6, 0.08);
 }
 
+TEST_F(SolveSpecularIct, ThePhotometricRmsShadesWithTheStatesScale) {
+  ActorSolver solver(frame_.context, host_, photometric_only(), inputs());
+  ActorState state = start(0.0);
+  const double at_the_plates = solver.photometric_rms(state, 0);
+  state.specular = 0.0;
+  const double lambertian = solver.photometric_rms(state, 0);
+  std::printf("photometric RMS at the truth: %.5f with the plate's scale, %.5f without the lobe\n", at_the_plates,
+              lambertian);
+  EXPECT_LT(at_the_plates, 0.5 * lambertian);
+}
+
 TEST_F(SolveSpecularIct, AStageThatDoesNotFreeItKeepsTheShotsScale) {
   SolveStage stage;
   stage.name = "light+pose";

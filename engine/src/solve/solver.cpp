@@ -964,6 +964,7 @@ double ActorSolver::photometric_rms(const ActorState& state, int index, int leve
   Impl& m = *impl_;
   if (!m.rms_kernel) return 0;
   m.device.set_albedo(state.albedo);
+  m.device.set_specular(static_cast<float>(state.specular));
   Problem p = m.make_problem({index}, StageBlocks{}, !m.policy.per_frame_light, level, false);
   FrameSlot& s = p.frames.front();
   m.prepare_frame(p, s, state, true);

@@ -19,6 +19,8 @@ facelab_cli_test(cli.devices_lists_pocl 0 "\\* 0 +cpu" unit devices)
 facelab_cli_test(cli.bad_device_is_a_usage_error 2 "no OpenCL device matches" unit --device nosuchgpu devices)
 facelab_cli_test(cli.rig_info_counts_ict 0 "vertices +26719" rig rig info ${FACELAB_TEST_RIG})
 facelab_cli_test(cli.info_summarises_carphone 0 "frames 1-120 \\(120 frames\\)" "rig;integration" info ${_carphone})
+facelab_cli_test(cli.info_names_each_actors_specular_scale 0 "driver .*  specular 1" "rig;integration" info
+  ${_carphone} --no-rigs)
 facelab_cli_test(cli.rig_eval_on_carphone_agrees_with_twin 0 "\\(agree\\)" "rig;integration"
   rig eval --shot ${_carphone} --out ${PROJECT_BINARY_DIR}/test-out/rig_eval_carphone --runs 3)
 

@@ -39,7 +39,7 @@ json::Value describe(const Shot& shot, bool load_rigs, const std::string& device
   out["actors"] = json::Value::array();
   for (const auto& actor : shot.actors) {
     json::Value a = {{"name", actor.name}, {"rig", actor.rig.string()}, {"identity", actor.identity},
-                     {"landmarks", actor.landmark_plugin}};
+                     {"landmarks", actor.landmark_plugin}, {"specular", actor.specular}};
     if (actor.hint) a["hint"] = {{"frame", actor.hint->frame}, {"box", actor.hint->box}};
     if (load_rigs) {
       const Rig rig = load_rig(actor.rig);
@@ -73,7 +73,7 @@ void print(const json::Value& d) {
     std::cout << "actor     " << a["name"].get<std::string>() << "  identity "
               << a["identity"].get<std::string>() << "  landmarks "
               << (a["landmarks"].get<std::string>().empty() ? "(default)" : a["landmarks"].get<std::string>())
-              << "\n          rig " << a["rig"].get<std::string>() << "\n";
+              << "  specular " << a["specular"].get<double>() << "\n          rig " << a["rig"].get<std::string>() << "\n";
     if (a.contains("hint"))
       std::cout << "          hint frame " << a["hint"]["frame"] << " box " << a["hint"]["box"].dump() << "\n";
     if (a.contains("rig_info")) {

@@ -18,6 +18,10 @@ struct ActorHint {
   std::array<double, 4> box{};  // [x0, y0, x1, y1], continuous pixel coordinates
 };
 
+// The range of an actor's specular scale (ActorSpec::specular): [0, kMaxSpecular], for the shot, synth and the
+// solve's box alike.
+constexpr double kMaxSpecular = 10.0;
+
 struct ActorSpec {
   std::string name;
   std::filesystem::path rig;         // resolved against the shot file's folder

@@ -109,8 +109,9 @@ ActorSpec read_actor(const json::Object& a, const fs::path& folder) {
           .key(a.key_path("identity"));
   }
   actor.specular = a.get_or<double>("specular", 1.0);
-  if (!(actor.specular >= 0 && actor.specular <= 10))
-    throw a.error("specular", "the specular lobe's scale must lie in [0, 10] (1: skin's, 0: none)");
+  if (!(actor.specular >= 0 && actor.specular <= kMaxSpecular))
+    throw a.error("specular", "the specular lobe's scale must lie in [0, " + std::to_string(int(kMaxSpecular)) +
+                                  "] (1: skin's, 0: none)");
   if (const auto h = a.optional_object("hint")) {
     h->warn_unknown({"frame", "box"});
     ActorHint hint;

@@ -287,7 +287,8 @@ void check_options(const SynthOptions& o) {
   if (o.width < 16 || o.height < 16) throw usage("the plate size must be at least 16×16 (--size)");
   if (!(o.fov_y_deg > 1 && o.fov_y_deg < 170)) throw usage("the vertical field of view must lie in (1, 170) degrees (--fov)");
   if (!(o.noise_sigma >= 0)) throw usage("the noise sigma must be >= 0 (--noise)");
-  if (!(o.specular >= 0 && o.specular <= 10)) throw usage("the specular scale must lie in [0, 10] (--specular)");
+  if (!(o.specular >= 0 && o.specular <= kMaxSpecular))
+    throw usage("the specular scale must lie in [0, " + std::to_string(int(kMaxSpecular)) + "] (--specular)");
   if (!(std::abs(o.yaw_deg) < 90)) throw usage("the head's yaw must lie in (-90, 90) degrees (--yaw)");
   if (!(o.yaw_range_deg >= 0 && o.yaw_range_deg < 90)) throw usage("the yaw range must lie in [0, 90) degrees (--yaw-range)");
   if (!(o.face_height > 0 && o.face_height < 1.5)) throw usage("face_height must lie in (0, 1.5)");

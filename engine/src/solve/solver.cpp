@@ -17,6 +17,7 @@
 #include "facelab/log.h"
 #include "facelab/loss_term.h"
 #include "facelab/plugin/loss.h"
+#include "facelab/shot.h"
 #include "facelab/solve.h"
 
 namespace facelab {
@@ -26,7 +27,6 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kMaxSpecular = 10.0;  // the shot's range of actors[].specular
 
 // The plate at pyramid level l: 2×2 box averages, level by level (DESIGN.md §4: size ⌈W/2ˡ⌉ × ⌈H/2ˡ⌉, a
 // missing last column or row repeats the edge).

@@ -22,8 +22,9 @@ __kernel void shade(__global const int* pixel_triangles, __global const float* p
     float light[3 * FL_SH_COUNT];
     for (int i = 0; i < 3 * FL_SH_COUNT; ++i) light[i] = light_coefficients[i];
     const int vertices[3] = {triangles[3 * triangle], triangles[3 * triangle + 1], triangles[3 * triangle + 2]};
+    const float no_key[FL_KEY_FLOATS] = {0.0f, 0.0f, -1.0f, 0.0f, 0.0f, 0.0f};
     fl_shade_sample(vertices, pixel_barycentrics[2 * pixel], pixel_barycentrics[2 * pixel + 1], positions, normals,
-                    albedo, light, specular, colour);
+                    albedo, light, no_key, 1.0f, specular, colour);
   }
   rgb[3 * pixel + 0] = colour[0];
   rgb[3 * pixel + 1] = colour[1];

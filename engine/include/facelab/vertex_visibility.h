@@ -1,9 +1,10 @@
 // Camera visibility of sparse surface points (landmarks, keypoints, pins; DESIGN.md §5): a ray from the
 // camera centre to the vertex on an Embree BVH of the deformed opaque mesh, refit per frame, skipping the
 // triangles that contain the vertex and ending at t = 1 − 1e-4. Right on profiles, where back-face culling
-// is wrong.
+// is wrong. The same BVH gives surface points their visibility toward the key light (its cast shadows).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -36,6 +37,13 @@ class VertexVisibility {
   void update(const std::vector<float>& camera_positions);
   // 1 for each vertex the camera sees, else 0. Needs update() first (else kUsage).
   std::vector<std::uint8_t> visible(const std::vector<int>& vertices) const;
+  // Per surface point, 1 where a ray from it toward the unit camera-space `direction` (a key light's) leaves the
+  // mesh, else 0: the point is in a cast shadow. points: 3 floats each; corners: the 3 vertex ids of the triangle
+  // each lies on, whose triangles (those sharing a corner) cannot shadow it, as a vertex's cannot hide it: at
+  // grazing angles float error would put their hits on the ray. A point whose own triangle faces away from the key
+  // is shadowed by it, which the shading's max(0, n·d) already says. Needs update() first (else kUsage).
+  std::vector<float> key_visibility(const std::vector<float>& points, const std::vector<std::int32_t>& corners,
+                                    const std::array<float, 3>& direction) const;
 
  private:
   struct State;

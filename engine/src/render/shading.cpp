@@ -145,8 +145,10 @@ ShadedImage shade_twin(const VisibilityBuffer& visibility, const std::vector<std
                                                 std::to_string(v) + " beyond the " +
                                                 std::to_string(vertex_count) + " normals")
             .kernel(kKernel);
+    const float no_key[FL_KEY_FLOATS] = {0.0f, 0.0f, -1.0f, 0.0f, 0.0f, 0.0f};
     fl_shade_sample(vertices, visibility.barycentrics[2 * p], visibility.barycentrics[2 * p + 1],
-                    positions.data(), normals.data(), albedo.data(), light[0].data(), specular, &image.rgb[3 * p]);
+                    positions.data(), normals.data(), albedo.data(), light[0].data(), no_key, 1.0f, specular,
+                    &image.rgb[3 * p]);
     image.mask[p] = 1.0f;
   }
   return image;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "facelab/error.h"
@@ -33,24 +34,26 @@ void check_embree(RTCDevice device, const std::string& what) {
     throw Error(ErrorKind::kDevice, "Embree failed " + what + ": " + embree_error_name(error));
 }
 
-// What the occlusion filter needs about the ray it is asked about. Embree hands the filter the context
-// pointer given to rtcOccluded1, so the context must be the first member.
+// What the occlusion filter needs about the ray it is asked about: the vertices whose triangles cannot block it
+// (a camera ray's vertex three times, a key ray's triangle corners). Embree hands the filter the context pointer
+// given to rtcOccluded1, so the context must be the first member.
 struct VertexQuery {
   RTCIntersectContext context;
-  unsigned vertex;
+  unsigned vertices[3];
 };
 
-// Rejects hits on triangles that contain the queried vertex: the segment ends just before the vertex, but
-// its own triangles meet the segment there at grazing angles (profiles) and float error puts the hit
-// inside. The geometry's user data is its index buffer (3 vertex ids per primitive).
+// Rejects hits on triangles that contain a queried vertex: the segment ends just before the vertex (or starts on
+// the point's triangle), but those triangles meet it there at grazing angles (profiles) and float error puts the
+// hit inside. The geometry's user data is its index buffer (3 vertex ids per primitive).
 void skip_own_triangles(const RTCFilterFunctionNArguments* args) {
   const auto* query = reinterpret_cast<const VertexQuery*>(args->context);
   const auto* indices = static_cast<const unsigned*>(args->geometryUserPtr);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
     const unsigned* corner = indices + 3 * RTCHitN_primID(args->hit, args->N, i);
-    if (corner[0] == query->vertex || corner[1] == query->vertex || corner[2] == query->vertex)
-      args->valid[i] = 0;
+    for (int k = 0; k < 3; ++k)
+      if (corner[k] == query->vertices[0] || corner[k] == query->vertices[1] || corner[k] == query->vertices[2])
+        args->valid[i] = 0;
   }
 }
 
@@ -161,7 +164,7 @@ std::vector<std::uint8_t> VertexVisibility::visible(const std::vector<int>& vert
     if (v < 0 || v >= s.vertex_count)
       throw Error(ErrorKind::kUsage, "vertices[" + std::to_string(i) + "] = " + std::to_string(v) +
                                          " is not one of the " + std::to_string(s.vertex_count) + " vertices");
-    query.vertex = static_cast<unsigned>(v);
+    query.vertices[0] = query.vertices[1] = query.vertices[2] = static_cast<unsigned>(v);
     // Direction = the vertex itself, unnormalised, so that t is relative to the camera–vertex distance.
     RTCRay ray{};
     ray.dir_x = s.vertices[3 * v];
@@ -173,6 +176,43 @@ std::vector<std::uint8_t> VertexVisibility::visible(const std::vector<int>& vert
     rtcOccluded1(s.scene, &query.context, &ray);
     // rtcOccluded1 sets tfar to −∞ when something blocks the segment.
     result[i] = ray.tfar >= 0.0f ? 1 : 0;
+  }
+  return result;
+}
+
+std::vector<float> VertexVisibility::key_visibility(const std::vector<float>& points,
+                                                   const std::vector<std::int32_t>& corners,
+                                                   const std::array<float, 3>& direction) const {
+  const State& s = *state_;
+  if (!s.positioned) throw Error(ErrorKind::kUsage, "key visibility queried before update() gave positions");
+  if (points.size() % 3 != 0 || corners.size() != points.size())
+    throw Error(ErrorKind::kUsage, "key visibility needs 3 floats and 3 corner ids per point (" +
+                                       std::to_string(points.size()) + " floats, " + std::to_string(corners.size()) +
+                                       " ids)");
+  const std::size_t count = points.size() / 3;
+  std::vector<float> result(count, 0.0f);
+  VertexQuery query;
+  rtcInitIntersectContext(&query.context);
+  for (std::size_t i = 0; i < count; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t v = corners[3 * i + k];
+      if (v < 0 || v >= s.vertex_count)
+        throw Error(ErrorKind::kUsage, "corners[" + std::to_string(3 * i + k) + "] = " + std::to_string(v) +
+                                           " is not one of the " + std::to_string(s.vertex_count) + " vertices");
+      query.vertices[k] = static_cast<unsigned>(v);
+    }
+    RTCRay ray{};
+    ray.org_x = points[3 * i];
+    ray.org_y = points[3 * i + 1];
+    ray.org_z = points[3 * i + 2];
+    ray.dir_x = direction[0];
+    ray.dir_y = direction[1];
+    ray.dir_z = direction[2];
+    ray.tnear = 0.0f;
+    ray.tfar = std::numeric_limits<float>::infinity();
+    ray.mask = ~0u;
+    rtcOccluded1(s.scene, &query.context, &ray);
+    result[i] = ray.tfar >= 0.0f ? 1.0f : 0.0f;
   }
   return result;
 }

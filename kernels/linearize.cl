@@ -46,13 +46,13 @@
    rows beyond the term's residual count, and every row of a sample that is not usable (behind the camera, a
    non-finite plate value or residual), are zero. Returns λ·Σρ(r) and the number of residuals through cost[2]. */
 inline void linearize_sample(int s, __global const int* sample_triangles, __global const float* sample_barycentrics,
-                             __global const int* triangles, __global const float* camera_positions,
+                             __global const float* sample_key_visibility, __global const int* triangles, __global const float* camera_positions,
                              __global const float* normals, __global const float* albedo, const float* frame,
                              const float* light, __constant float* params, __global const float* plate,
                              const int* window, int robust_kind, float robust_scale, float term_weight,
                              __local float* residual, __local float (*g)[3], __local float (*normal_rows)[3],
                              __local float (*rotation)[3], __local float (*light_rows)[FACELAB_SAMPLE_LIGHT],
-                             __local float* specular_rows,
+                             __local float* specular_rows, __local float (*key_rows)[FL_KEY_COLUMNS],
                              __local int* vertices,
                              __local float* barycentric, __global float* sample_albedo, float* cost) {
   const int t = sample_triangles[s];
@@ -68,8 +68,9 @@ inline void linearize_sample(int s, __global const int* sample_triangles, __glob
   facelab_sample_derivatives d;
   float r[FACELAB_SAMPLE_MAX_RESIDUALS];
   int count = 0;
-  for (int m = 0; m < FACELAB_SAMPLE_MAX_RESIDUALS; ++m) d.d_specular[m] = 0.0f;
-  if (fl_sample_setup(camera_positions, normals, albedo, v, b1, b2, frame, plate, window, light, &sample))
+  fl_clear_appended_derivatives(&d);
+  if (fl_sample_setup(camera_positions, normals, albedo, v, b1, b2, sample_key_visibility[s], frame, plate, window,
+                      light, &sample))
     count = FACELAB_LOSS_SAMPLE(&sample, params, r, &d);
   int usable = count > 0 && count <= FACELAB_SAMPLE_MAX_RESIDUALS;
   for (int m = 0; m < count && usable; ++m) usable = FL_ISFINITE(r[m]);
@@ -101,13 +102,16 @@ inline void linearize_sample(int s, __global const int* sample_triangles, __glob
     }
     for (int k = 0; k < FACELAB_SAMPLE_LIGHT; ++k) light_rows[m][k] = scale > 0.0f ? scale * d.d_light[m][k] : 0.0f;
     specular_rows[m] = scale > 0.0f ? scale * d.d_specular[m] : 0.0f;
+    float key_row[FL_KEY_COLUMNS] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+    if (scale > 0.0f) fl_key_row(&d, m, frame, key_row);
+    for (int k = 0; k < FL_KEY_COLUMNS; ++k) key_rows[m][k] = scale * key_row[k];
   }
   for (int c = 0; c < 6; ++c) sample_albedo[6 * s + c] = albedo_gradient[c];
 }
 
 __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void linearize(
-    __global const int* sample_triangles, __global const float* sample_barycentrics, int sample_count,
-    int samples_per_group, __global const int* triangles, __global const float* camera_positions,
+    __global const int* sample_triangles, __global const float* sample_barycentrics,
+    __global const float* sample_key_visibility, int sample_count, int samples_per_group, __global const int* triangles, __global const float* camera_positions,
     __global const float* normals, __global const float* albedo, __global const float* column_derivatives,
     __global const int* column_table, __global const int* geometric_blocks, __global const int* tile_table,
     __constant float* frame_constants,
@@ -121,6 +125,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
   __local float rotation[FL_ROWS][3];
   __local float light_rows[FL_ROWS][FACELAB_SAMPLE_LIGHT];
   __local float specular_rows[FL_ROWS];
+  __local float key_rows[FL_ROWS][FL_KEY_COLUMNS];
   __local int vertices[FL_CHUNK][3];
   __local float barycentric[FL_CHUNK][3];
   __local float chunk_cost[FL_CHUNK][2];
@@ -158,10 +163,10 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
       const int row0 = FACELAB_SAMPLE_MAX_RESIDUALS * lid;
       float sample_cost[2] = {0.0f, 0.0f};
       if (s < end) {
-        linearize_sample(s, sample_triangles, sample_barycentrics, triangles, camera_positions, normals, albedo,
-                         frame, light, params, plate, window, robust_kind, robust_scale, term_weight,
-                         residual + row0, g + row0, normal_rows + row0, rotation + row0, light_rows + row0,
-                         specular_rows + row0,
+        linearize_sample(s, sample_triangles, sample_barycentrics, sample_key_visibility, triangles,
+                         camera_positions, normals, albedo, frame, light, params, plate, window, robust_kind,
+                         robust_scale, term_weight, residual + row0, g + row0, normal_rows + row0, rotation + row0,
+                         light_rows + row0, specular_rows + row0, key_rows + row0,
                          vertices[lid], barycentric[lid], sample_albedo, sample_cost);
       } else {
         for (int m = 0; m < FACELAB_SAMPLE_MAX_RESIDUALS; ++m) {
@@ -173,6 +178,7 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
           }
           for (int k = 0; k < FACELAB_SAMPLE_LIGHT; ++k) light_rows[row0 + m][k] = 0.0f;
           specular_rows[row0 + m] = 0.0f;
+          for (int k = 0; k < FL_KEY_COLUMNS; ++k) key_rows[row0 + m][k] = 0.0f;
         }
         for (int i = 0; i < 3; ++i) {
           vertices[lid][i] = -1; /* no sample: the fill writes zeros */
@@ -230,6 +236,8 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
           value = light_rows[row][index];
         else if (kind == FL_COLUMN_SPECULAR)
           value = specular_rows[row];
+        else if (kind == FL_COLUMN_KEY)
+          value = key_rows[row][index];
         else
           value = residual[row];
         rows[row][column] = value;
@@ -296,8 +304,9 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void lineari
 /* The cost alone at the frozen samples: λ·Σρ(r) and the residual count per work-group, summed in local memory
    in a fixed tree order. Steps are accepted on it (DESIGN.md §6). */
 __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void evaluate_cost(
-    __global const int* sample_triangles, __global const float* sample_barycentrics, int sample_count,
-    __global const int* triangles, __global const float* camera_positions, __global const float* normals,
+    __global const int* sample_triangles, __global const float* sample_barycentrics,
+    __global const float* sample_key_visibility, int sample_count, __global const int* triangles,
+    __global const float* camera_positions, __global const float* normals,
     __global const float* albedo, __constant float* frame_constants, __constant float* light_coefficients,
     __constant float* params, __global const float* plate, int4 plate_window, int robust_kind, float robust_scale,
     float term_weight, __global float* partial_cost) {
@@ -316,8 +325,10 @@ __kernel __attribute__((reqd_work_group_size(FL_GROUP_SIZE, 1, 1))) void evaluat
     facelab_sample_derivatives d;
     float r[FACELAB_SAMPLE_MAX_RESIDUALS];
     int n = 0;
+    fl_clear_appended_derivatives(&d);
     if (fl_sample_setup(camera_positions, normals, albedo, v, sample_barycentrics[2 * s],
-                        sample_barycentrics[2 * s + 1], frame, plate, window, light, &sample))
+                        sample_barycentrics[2 * s + 1], sample_key_visibility[s], frame, plate, window, light,
+                        &sample))
       n = FACELAB_LOSS_SAMPLE(&sample, params, r, &d);
     int usable = n > 0 && n <= FACELAB_SAMPLE_MAX_RESIDUALS;
     for (int m = 0; m < n && usable; ++m) usable = FL_ISFINITE(r[m]);

@@ -5,7 +5,9 @@
 
    Parameters of one frame, in column order: pose (axis-angle r, then t), then "geometric" columns (expression
    weights and identity modes: each a combination of at most two rig shapes, which is how mouthClose = s·jawOpen
-   enters), then the 27 light coefficients, and last the actor's specular scale when it is solved. X_cam = Exp(r)·R₀·X_rig + t, so with the left Jacobian J_l of SO(3)
+   enters), then the 27 light coefficients, the key light's 5 (radiance RGB, then the direction's steps along its
+   two tangents) when the shot has one, and last the actor's specular scale when it is solved.
+   X_cam = Exp(r)·R₀·X_rig + t, so with the left Jacobian J_l of SO(3)
    ∂X_cam/∂r = −[X_cam − t]× J_l and, for the normal, ∂n/∂r = −[n]× J_l. A geometric column moves the normal
    too: most of an expression's signal on smooth skin is shading, so the rows carry the exact ∂n/∂θ of the
    interpolated vertex normal, chained from each vertex's ∂n_v/∂θ (kernels/normal_derivatives.cl). */
@@ -38,6 +40,7 @@
 #define FL_COLUMN_GEOMETRIC 2 /* Σ coefficient · shape delta (shape −1: none) */
 #define FL_COLUMN_LIGHT 3     /* index: 3k + c */
 #define FL_COLUMN_SPECULAR 4  /* the actor's specular scale (a per-actor column, as the identity's) */
+#define FL_COLUMN_KEY 5       /* index 0..2: the key's radiance c; 3, 4: its direction along tangent index − 3 */
 
 /* Robust losses: ρ(r) and the IRLS weight ρ'(r)/r, with ρ(r) = r²/2 near 0 for every kind. */
 #define FL_ROBUST_NONE 0
@@ -45,12 +48,14 @@
 #define FL_ROBUST_CAUCHY 2
 
 /* The frame's constants: pose rows [R | t] (12), J_l (9, row-major), camera fx, fy, cx, cy, k1, k2 (6), the actor's
-   specular scale (1). */
+   specular scale (1), the key light (FL_KEY_FLOATS: direction, radiance) and its direction's two tangents (6). */
 #define FL_FRAME_POSE 0
 #define FL_FRAME_JL 12
 #define FL_FRAME_CAMERA 21
 #define FL_FRAME_SPECULAR 27
-#define FL_FRAME_FLOATS 28
+#define FL_FRAME_KEY 28
+#define FL_FRAME_KEY_TANGENTS 34
+#define FL_FRAME_FLOATS 40
 
 FL_FN float fl_robust_cost(int kind, float scale, float r) {
   const float a = FL_FABS(r);
@@ -137,6 +142,30 @@ FL_FN void fl_project_jacobian(const float* camera, const float* x, float* j) {
   j[5] = -(dv_dxn * xn + dv_dyn * yn) * iz;
 }
 
+/* Zeroes the derivatives appended to facelab_sample_derivatives after ABI 1.2, which a term built against an
+   older ABI does not know to write (plugin/loss_sample.h). */
+FL_FN void fl_clear_appended_derivatives(facelab_sample_derivatives* d) {
+  for (int m = 0; m < FACELAB_SAMPLE_MAX_RESIDUALS; ++m) {
+    d->d_specular[m] = 0.0f;
+    for (int c = 0; c < 3; ++c) {
+      d->d_key_radiance[m][c] = 0.0f;
+      d->d_key_direction[m][c] = 0.0f;
+    }
+  }
+}
+
+#define FL_KEY_COLUMNS 5
+
+/* Residual m's derivatives along the key light's columns (FL_COLUMN_KEY): the radiance's three, then the
+   direction's along its two tangents, ∂r/∂d · t. */
+FL_FN void fl_key_row(const facelab_sample_derivatives* d, int m, const float* frame, float* row) {
+  for (int c = 0; c < 3; ++c) row[c] = d->d_key_radiance[m][c];
+  for (int k = 0; k < 2; ++k) {
+    const float* t = frame + FL_FRAME_KEY_TANGENTS + 3 * k;
+    row[3 + k] = (d->d_key_direction[m][0] * t[0] + d->d_key_direction[m][1] * t[1]) + d->d_key_direction[m][2] * t[2];
+  }
+}
+
 FL_FN void fl_cross(const float* a, const float* b, float* c) {
   c[0] = a[1] * b[2] - a[2] * b[1];
   c[1] = a[2] * b[0] - a[0] * b[2];
@@ -144,12 +173,12 @@ FL_FN void fl_cross(const float* a, const float* b, float* c) {
 }
 
 /* The sample's quantities from the current evaluation: camera-space positions and normals and the albedo
-   (3 floats per vertex), the triangle's vertex ids and the sample's (b1, b2). Returns 0 when the point is at or
-   behind the camera. */
+   (3 floats per vertex), the triangle's vertex ids, the sample's (b1, b2) and its frozen visibility toward the key
+   light. Returns 0 when the point is at or behind the camera. */
 FL_FN int fl_sample_setup(FL_GLOBAL const float* camera_positions, FL_GLOBAL const float* normals,
                           FL_GLOBAL const float* albedo, const int* vertices, float b1, float b2,
-                          const float* frame, FL_GLOBAL const float* plate, const int* window,
-                          const float* light, facelab_sample* s) {
+                          float key_visibility, const float* frame, FL_GLOBAL const float* plate,
+                          const int* window, const float* light, facelab_sample* s) {
   float w[3];
   fl_barycentric_weights(b1, b2, w);
   fl_interpolate3(camera_positions, vertices, w, s->x);
@@ -163,6 +192,11 @@ FL_FN int fl_sample_setup(FL_GLOBAL const float* camera_positions, FL_GLOBAL con
   fl_view_reflection(s->x, s->n, s->view, s->reflection);
   fl_sh_radiance_basis(s->reflection, s->radiance_sh, s->radiance_sh_dr);
   s->specular = frame[FL_FRAME_SPECULAR];
+  for (int c = 0; c < 3; ++c) {
+    s->key_direction[c] = frame[FL_FRAME_KEY + c];
+    s->key_radiance[c] = frame[FL_FRAME_KEY + 3 + c];
+  }
+  s->key_visibility = key_visibility;
   fl_project(frame + FL_FRAME_CAMERA, s->x, s->uv);
   fl_sample_plate(plate, window, s->uv[0], s->uv[1], s->plate, s->plate_du, s->plate_dv);
   return 1;

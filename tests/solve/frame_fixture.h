@@ -20,6 +20,7 @@ struct FrameState {
   std::vector<double> weights;  // weight parameters (mouthClose as s)
   std::vector<double> identity;
   ShLight light{};
+  KeyLight key;  // off unless a test gives the state one
 };
 
 class RenderedFrame {

@@ -1,6 +1,7 @@
 // The device linearisation of a loss term on an ICT frame (kernels/linearize.cl): JᵀWJ and JᵀWr equal the
 // twin's, are bit-identical across runs, and the gradient agrees with finite differences of the cost per block,
-// while a term with a deliberately wrong derivative is flagged.
+// while a term with a deliberately wrong derivative is flagged. The state has a key light from the upper side, so
+// that some samples lie in its cast shadows and every check covers the key's columns.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,7 +19,7 @@ namespace {
 
 FrameColumns all_columns(const Rig& rig) {
   FrameColumns c;
-  c.pose = c.weights = c.light = c.identity = c.specular = true;
+  c.pose = c.weights = c.light = c.key = c.identity = c.specular = true;
   c.expression_count = rig.expression_count();
   c.identity_modes = 50;
   return c;
@@ -28,18 +29,24 @@ class LinearizeIct : public ::testing::Test {
  protected:
   void SetUp() override {
     state_ = frame_.perturbed(1.0);
+    state_.key.direction = normalised_direction({0.7f, -0.45f, -0.55f}, "the test's key");
+    state_.key.radiance = {0.5f, 0.45f, 0.4f};
     frame_.evaluate(state_);
     samples_ = frame_.device->draw_samples(frame_.camera, 4000);
+    frame_.device->set_key_visibility(samples_, state_.key);
     window_ = frame_.window();
     ASSERT_GT(samples_.count(), 1500);
+    const auto shadowed = std::count(samples_.key_visibility.begin(), samples_.key_visibility.end(), 0.0f);
+    ASSERT_GT(shadowed, samples_.count() / 50) << "the key casts no shadow on the samples";
   }
 
   NormalEquations linearize(DeviceTermKernel& kernel, const FrameColumns& layout) {
     kernel.set_samples(samples_, frame_.rig->triangles, frame_.rig->vertex_count);
     kernel.set_plate(window_);
     const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
-    return kernel.linearize(frame_.device->linearization_inputs(state_.pose, frame_.camera, state_.light, table),
-                            table);
+    DeviceFrameInputs in = frame_.device->linearization_inputs(state_.pose, frame_.camera, state_.light, table);
+    in.key = state_.key;
+    return kernel.linearize(in, table);
   }
 
   NormalEquations device(const LossTerm& term, const FrameColumns& layout, ReductionTile tile = {}) {
@@ -61,12 +68,13 @@ class LinearizeIct : public ::testing::Test {
     in.pose = state_.pose;
     in.camera = frame_.camera;
     in.light = state_.light;
+    in.key = state_.key;
     in.specular = frame_.specular;
     return linearize_twin(term, samples_, window_, in, table);
   }
 
   FrameParameters parameters() const {
-    return {state_.pose, state_.weights, state_.identity, state_.light, frame_.specular};
+    return {state_.pose, state_.weights, state_.identity, state_.light, state_.key, frame_.specular};
   }
 
   test::RenderedFrame frame_{320, 240, 1.0f};  // with skin's specular lobe, so that every check covers it
@@ -80,7 +88,7 @@ TEST_F(LinearizeIct, DeviceNormalEquationsEqualTheTwinsOnAnIctFrame) {
   const LossTerm term(host_, "photometric");
   const FrameColumns layout = all_columns(*frame_.rig);
   const NormalEquations d = device(term, layout), t = twin(term, layout);
-  ASSERT_EQ(d.columns, 6 + 53 + 27 + 50 + 1);
+  ASSERT_EQ(d.columns, 6 + 53 + 27 + 5 + 50 + 1);
   EXPECT_EQ(d.residuals, t.residuals);
   EXPECT_NEAR(d.cost, t.cost, 1e-4 * t.cost);
   double worst_h = 0, worst_g = 0;
@@ -161,7 +169,8 @@ TEST_F(LinearizeIct, CostKernelEqualsTheLinearisationsCost) {
   FrameColumns layout;
   layout.expression_count = frame_.rig->expression_count();
   const ColumnTable table = ColumnTable::build(layout, frame_.coupling, state_.weights);
-  const auto in = frame_.device->linearization_inputs(state_.pose, frame_.camera, state_.light, table);
+  DeviceFrameInputs in = frame_.device->linearization_inputs(state_.pose, frame_.camera, state_.light, table);
+  in.key = state_.key;
   const NormalEquations full = kernel.linearize(in, table);
   const NormalEquations cost = kernel.cost(in);
   EXPECT_EQ(cost.residuals, full.residuals);

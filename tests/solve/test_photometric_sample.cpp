@@ -1,8 +1,8 @@
-// The photometric term's per-sample function (plugins/losses/photometric/photometric_sample.h), diffuse plus the
-// white Fresnel-weighted specular lobe: its derivatives along the sample's position, normal and light agree with
-// finite differences of its residuals (the actor's specular scale too), the Lambertian derivatives fail the same
-// comparison on a specular sample,
-// and an actor's scale of 0 is the Lambertian model.
+// The photometric term's per-sample function (plugins/losses/photometric/photometric_sample.h), diffuse with the key
+// light plus the white Fresnel-weighted specular lobe: its derivatives along the sample's position, normal, light,
+// key light and the actor's specular scale agree with finite differences of its residuals, the Lambertian or
+// key-less derivatives fail the same comparison on a specular, key-lit sample, an actor's scale of 0 is the
+// Lambertian model, and a sample in the key's shadow shades as without the key.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -24,6 +24,8 @@ struct State {
   std::array<float, 3> x, n, albedo;
   std::array<float, FACELAB_SAMPLE_LIGHT> light;
   float specular = 1.0f;  // the actor's scale of the lobe
+  std::array<float, 3> key_direction{0.0f, 0.0f, -1.0f}, key_radiance{0.0f, 0.0f, 0.0f};
+  float key_visibility = 1.0f;
 };
 
 facelab_sample setup(const State& state) {
@@ -42,9 +44,13 @@ facelab_sample setup(const State& state) {
   const float camera[6] = {500.0f, 500.0f, 8.0f, 8.0f, 0.0f, 0.0f};
   for (int i = 0; i < 6; ++i) frame[FL_FRAME_CAMERA + i] = camera[i];
   frame[FL_FRAME_SPECULAR] = state.specular;
+  for (int c = 0; c < 3; ++c) {
+    frame[FL_FRAME_KEY + c] = state.key_direction[c];
+    frame[FL_FRAME_KEY + 3 + c] = state.key_radiance[c];
+  }
   facelab_sample s;
-  EXPECT_TRUE(fl_sample_setup(positions.data(), normals.data(), albedo.data(), vertices, 0.3f, 0.3f, frame,
-                              plate.data(), window, state.light.data(), &s));
+  EXPECT_TRUE(fl_sample_setup(positions.data(), normals.data(), albedo.data(), vertices, 0.3f, 0.3f,
+                              state.key_visibility, frame, plate.data(), window, state.light.data(), &s));
   return s;
 }
 
@@ -66,6 +72,18 @@ State random_state(std::mt19937& rng) {
   s.n = n;
   s.albedo = {0.6f + 0.2f * u(rng), 0.4f + 0.1f * u(rng), 0.3f + 0.1f * u(rng)};
   for (int i = 0; i < FACELAB_SAMPLE_LIGHT; ++i) s.light[i] = (i < 3 ? 2.5f : 0.6f) + 0.4f * u(rng);
+  // A key the sample faces at n·d between 0.2 and 0.9, clear of the terminator's kink, drawn from a stream of its
+  // own so that the other quantities are the draws they were before the key.
+  std::mt19937 key_rng(static_cast<unsigned>(1e4f * s.x[2]));
+  float nd = 0.0f;
+  do {
+    for (int c = 0; c < 3; ++c) s.key_direction[c] = n[c] + 1.5f * u(key_rng);
+    const float length = std::sqrt(s.key_direction[0] * s.key_direction[0] + s.key_direction[1] * s.key_direction[1] +
+                                   s.key_direction[2] * s.key_direction[2]);
+    for (float& c : s.key_direction) c /= length;
+    nd = n[0] * s.key_direction[0] + n[1] * s.key_direction[1] + n[2] * s.key_direction[2];
+  } while (nd < 0.2f || nd > 0.9f);
+  s.key_radiance = {1.2f + 0.3f * u(key_rng), 1.1f + 0.3f * u(key_rng), 1.0f + 0.3f * u(key_rng)};
   return s;
 }
 
@@ -97,20 +115,23 @@ double disagreement(const LossTerm& term, const State& state, float h, const std
 }
 
 struct Check {
-  double position = 0, normal = 0, light = 0, specular = 0;
+  double position = 0, normal = 0, light = 0, specular = 0, key_radiance = 0, key_direction = 0;
 };
 
-// Residuals at the actor's scale `specular`, derivatives taken at `derivative_specular`: the worst disagreement per
-// quantity over random states. The normal moves along the tangent plane (the engine chains d_n through the
-// normalisation).
-Check check(const LossTerm& residual, float specular, float derivative_specular) {
+// Residuals at the actor's scale `specular` and a lit key, derivatives taken at `derivative_specular` and
+// `derivative_key_visibility`: the worst disagreement per quantity over random states. The normal moves along the
+// tangent plane (the engine chains d_n through the normalisation), the key's direction freely (the engine chains
+// d_key_direction along its tangents).
+Check check(const LossTerm& residual, float specular, float derivative_specular, float derivative_key_visibility) {
   std::mt19937 rng(7);
   Check worst;
   for (int trial = 0; trial < 40; ++trial) {
     State state = random_state(rng);
     state.specular = derivative_specular;
+    state.key_visibility = derivative_key_visibility;
     const facelab_sample s = setup(state);
     state.specular = specular;
+    state.key_visibility = 1.0f;
     facelab_sample_derivatives d;
     float r[FACELAB_SAMPLE_MAX_RESIDUALS];
     residual.sample(s, residual.parameters().data(), r, d);
@@ -135,6 +156,17 @@ Check check(const LossTerm& residual, float specular, float derivative_specular)
     worst.specular = std::max(worst.specular, disagreement(residual, state, 0.05f, ds, [](State& st, float h) {
       st.specular += h;
     }));
+    for (int j = 0; j < 3; ++j) {
+      const std::array<double, 3> dk = {d.d_key_radiance[0][j], d.d_key_radiance[1][j], d.d_key_radiance[2][j]};
+      worst.key_radiance = std::max(worst.key_radiance, disagreement(residual, state, 0.05f, dk, [j](State& st, float h) {
+        st.key_radiance[j] += h;
+      }));
+      const std::array<double, 3> dd = {d.d_key_direction[0][j], d.d_key_direction[1][j], d.d_key_direction[2][j]};
+      // The lit shading is linear in d, so a step as long as the radiance's keeps float rounding out of it.
+      worst.key_direction = std::max(worst.key_direction, disagreement(residual, state, 0.05f, dd, [j](State& st, float h) {
+        st.key_direction[j] += h;
+      }));
+    }
     for (int i : {0, 4, 9, 14, 20, 26}) {
       const std::array<double, 3> dl = {d.d_light[0][i], d.d_light[1][i], d.d_light[2][i]};
       worst.light = std::max(worst.light, disagreement(residual, state, 0.05f, dl, [i](State& st, float h) {
@@ -150,23 +182,49 @@ class PhotometricSample : public ::testing::Test {
   const PluginHost host_{{FACELAB_TEST_PLUGIN_DIR}};
 };
 
-TEST_F(PhotometricSample, DerivativesAgreeWithFiniteDifferencesAlongPositionNormalAndLight) {
+TEST_F(PhotometricSample, DerivativesAgreeWithFiniteDifferencesAlongPositionNormalLightAndKey) {
   const LossTerm term(host_, "photometric");
-  const Check c = check(term, 1.0f, 1.0f);
-  std::printf("worst relative disagreement: position %.2e normal %.2e light %.2e specular %.2e\n", c.position,
-              c.normal, c.light, c.specular);
+  const Check c = check(term, 1.0f, 1.0f, 1.0f);
+  std::printf("worst relative disagreement: position %.2e normal %.2e light %.2e specular %.2e key radiance %.2e "
+              "key direction %.2e\n", c.position, c.normal, c.light, c.specular, c.key_radiance, c.key_direction);
   EXPECT_LT(c.position, 1e-3);
   EXPECT_LT(c.normal, 1e-3);
   EXPECT_LT(c.light, 1e-3);
   EXPECT_LT(c.specular, 1e-3);
+  EXPECT_LT(c.key_radiance, 1e-3);
+  EXPECT_LT(c.key_direction, 1e-3);
 }
 
 TEST_F(PhotometricSample, TheLambertianDerivativesOfASpecularSampleAreFlagged) {
   const LossTerm term(host_, "photometric");
-  const Check c = check(term, 1.0f, 0.0f);
+  const Check c = check(term, 1.0f, 0.0f, 1.0f);
   EXPECT_GT(c.position, 1e-2);
   EXPECT_GT(c.normal, 1e-2);
   EXPECT_GT(c.light, 1e-2);
+}
+
+TEST_F(PhotometricSample, TheShadowedDerivativesOfAKeyLitSampleAreFlagged) {
+  const LossTerm term(host_, "photometric");
+  const Check c = check(term, 1.0f, 1.0f, 0.0f);
+  EXPECT_GT(c.normal, 1e-2);
+  EXPECT_GT(c.key_radiance, 1e-2);
+  EXPECT_GT(c.key_direction, 1e-2);
+}
+
+TEST_F(PhotometricSample, ASampleInTheKeysShadowShadesAsWithoutTheKey) {
+  const LossTerm term(host_, "photometric");
+  std::mt19937 rng(5);
+  State lit = random_state(rng);
+  State shadowed = lit, keyless = lit;
+  shadowed.key_visibility = 0.0f;
+  keyless.key_radiance = {0.0f, 0.0f, 0.0f};
+  const auto rs = residuals(term, shadowed), rn = residuals(term, keyless), rl = residuals(term, lit);
+  const facelab_sample s = setup(lit);
+  const float nd = s.n[0] * s.key_direction[0] + s.n[1] * s.key_direction[1] + s.n[2] * s.key_direction[2];
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(rs[c], rn[c]);
+    EXPECT_NEAR(rn[c] - rl[c], s.albedo[c] * s.key_radiance[c] * nd, 1e-5f);  // lit: a·K·(n·d) more light
+  }
 }
 
 TEST_F(PhotometricSample, ZeroSpecularIsTheLambertianModel) {
@@ -174,6 +232,7 @@ TEST_F(PhotometricSample, ZeroSpecularIsTheLambertianModel) {
   std::mt19937 rng(3);
   State state = random_state(rng);
   state.specular = 0.0f;
+  state.key_radiance = {0.0f, 0.0f, 0.0f};
   const facelab_sample s = setup(state);
   const auto r = residuals(term, state);
   for (int c = 0; c < 3; ++c) {

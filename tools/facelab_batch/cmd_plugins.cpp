@@ -53,10 +53,10 @@ int run_plugins(const std::vector<std::string>& args, const GlobalOptions&) {
               << d.dimensions << "D)  " << d.library.string() << "\n      " << d.description << "\n";
   std::cout << "loss terms\n";
   if (host.loss_terms().empty()) std::cout << "  (none)\n";
-  const char* block_names[] = {"pose", "weights", "light", "albedo", "identity", "specular"};
+  const char* block_names[] = {"pose", "weights", "light", "albedo", "identity", "specular", "key"};
   for (const auto& t : host.loss_terms()) {
     std::string blocks;
-    for (int b = 0; b < 6; ++b)
+    for (int b = 0; b < 7; ++b)
       if (t.blocks & (1u << b)) blocks += (blocks.empty() ? "" : "+") + std::string(block_names[b]);
     std::cout << "  " << t.name << "  " << t.version << "  " << (t.device ? "device" : "host") << " (" << blocks
               << ")  " << t.library.string() << "\n      " << t.description << "\n";

@@ -8,11 +8,13 @@
 #include <vector>
 
 #include "facelab/compute.h"
+#include "facelab/key_light.h"
 #include "facelab/linearize.h"
 #include "facelab/normal_derivatives.h"
 #include "facelab/normals.h"
 #include "facelab/rig.h"
 #include "facelab/rig_eval.h"
+#include "facelab/vertex_visibility.h"
 #include "facelab/visibility_buffer.h"
 
 namespace facelab {
@@ -48,6 +50,10 @@ class DeviceRig {
   // takes it) puts nothing nearer. Every pixel is rasterised.
   std::vector<std::uint8_t> coverage(const Intrinsics& camera, const PixelRegion& region,
                                      const std::vector<float>* occluder_depth = nullptr);
+  // Fills samples.key_visibility at the last evaluation: each sample's visibility toward `key`
+  // (VertexVisibility::key_visibility on the opaque triangles, refit to this evaluation), 0 in its cast shadows;
+  // clears it when the key is off.
+  void set_key_visibility(SurfaceSamples& samples, const KeyLight& key);
   // The region of the plate the last evaluation's sample region covers, grown by `margin` pixels.
   PixelRegion sample_window(const Intrinsics& camera, int margin) const;
 
@@ -85,6 +91,7 @@ class DeviceRig {
   VertexTriangles adjacency_;  // the normals' rows (opaque triangles)
   NormalsKernel normals_;
   std::unique_ptr<NormalDerivativesKernel> normal_derivatives_;
+  std::unique_ptr<VertexVisibility> key_occluders_;  // made on the first key
   Rasteriser rasteriser_;
   std::vector<std::int32_t> opaque_;
   std::vector<std::uint8_t> sampleable_;  // per triangle id

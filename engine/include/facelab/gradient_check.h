@@ -16,12 +16,13 @@ struct FrameParameters {
   std::vector<double> weights;   // weight parameters (WeightCoupling: mouthClose as s)
   std::vector<double> identity;  // the actor's, identity_modes long
   ShLight light{};
+  KeyLight key;                  // off: no key light
   float specular = 1.0f;         // the actor's specular scale
 };
 
 struct BlockGradientCheck {
   std::string term, block;  // "photometric", "pose rotation" / "pose translation" / "weights" / "light" / "identity" /
-                            // "specular"
+                            // "key light" / "specular"
   double analytic = 0;      // g · d along a fixed pseudo-random unit direction d in the block
   double numeric = 0;       // (C(θ + h d) − C(θ − h d)) / 2h
   double gradient_norm = 0;   // |g| over the block

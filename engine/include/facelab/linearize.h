@@ -11,6 +11,7 @@
 
 #include "facelab/camera.h"
 #include "facelab/compute.h"
+#include "facelab/key_light.h"
 #include "facelab/loss_term.h"
 #include "facelab/plates.h"
 #include "facelab/shading.h"
@@ -18,17 +19,20 @@
 namespace facelab {
 
 // Which blocks one frame's rows span, in the kernel's column order: pose (6: r, t), weights (one per
-// expression), light (27), identity (the evaluator's modes). Inactive blocks have no columns.
+// expression), light (27), key light (5), identity (the evaluator's modes). Inactive blocks have no columns.
 struct FrameColumns {
-  // specular: the actor's scale of the specular lobe, one column after the identity's.
-  bool pose = true, weights = false, light = false, identity = false, specular = false;
+  // key: the key light's radiance (3) and direction steps (2), after the light's; specular: the actor's scale of
+  // the specular lobe, one column after the identity's.
+  bool pose = true, weights = false, light = false, key = false, identity = false, specular = false;
   int expression_count = 0, identity_modes = 0;
   int count() const;
   int weights_offset() const;   // −1 when inactive
   int light_offset() const;
+  int key_offset() const;
   int identity_offset() const;
   int specular_offset() const;
 };
+constexpr int kKeyColumns = 5;  // kernels/shared/linearize.h FL_KEY_COLUMNS
 
 // The weights block's parameters: w_j itself, except mouthClose, whose parameter is s ∈ [0, 1] with
 // mouthClose = s · jawOpen (ICT: alone it pushes the lower lip through the upper).
@@ -52,10 +56,12 @@ struct ColumnTable {
   std::vector<std::int32_t> geometric_blocks() const;
 };
 
-// Surface samples frozen for one linearisation: a triangle id and the visibility buffer's (b1, b2) each.
+// Surface samples frozen for one linearisation: a triangle id and the visibility buffer's (b1, b2) each, and
+// their visibility toward the key light (VertexVisibility::key_visibility; empty: every sample sees it).
 struct SurfaceSamples {
   std::vector<std::int32_t> triangles;
   std::vector<float> barycentrics;
+  std::vector<float> key_visibility;
   int count() const { return static_cast<int>(triangles.size()); }
   // The vertices of the samples' triangles (of `triangles`, the rig's), in increasing id.
   std::vector<int> vertices(const std::vector<std::int32_t>& triangles, int vertex_count) const;
@@ -92,9 +98,10 @@ struct NormalEquations {
 };
 
 // The frame constants of kernels/shared/linearize.h: [R | t], J_l(r), fx fy cx cy k1 k2, the actor's specular
-// scale, rounded to float once.
-constexpr int kFrameConstants = 28;
-std::array<float, kFrameConstants> frame_constants(const Pose& pose, const Intrinsics& camera, float specular);
+// scale, the key light and its direction's tangents (key_tangents), rounded to float once.
+constexpr int kFrameConstants = 40;
+std::array<float, kFrameConstants> frame_constants(const Pose& pose, const Intrinsics& camera, float specular,
+                                                   const KeyLight& key);
 
 // One frame's inputs on the device: the rig's evaluation at the current parameters (camera-space positions
 // and normals) and what the samples read.
@@ -110,6 +117,7 @@ struct DeviceFrameInputs {
   Pose pose;
   Intrinsics camera;                             // of the pyramid level
   ShLight light{};
+  KeyLight key;                                  // off: no key light
   float specular = 1.0f;                         // the actor's specular scale (Shot's ActorSpec::specular)
 };
 
@@ -124,6 +132,7 @@ struct TwinFrameInputs {
   Pose pose;
   Intrinsics camera;
   ShLight light{};
+  KeyLight key;
   float specular = 1.0f;
 };
 
@@ -194,10 +203,11 @@ class DeviceTermKernel {
   std::map<int, cl::Kernel> linearize_kernels_;
   std::map<int, std::vector<std::int32_t>> entry_tables_, tile_tables_;
   cl::Kernel cost_kernel_, gather_kernel_;
-  cl::Buffer sample_triangles_, sample_barycentrics_, sample_albedo_, plate_, params_buffer_, frame_buffer_,
+  cl::Buffer sample_triangles_, sample_barycentrics_, sample_key_visibility_, sample_albedo_, plate_, params_buffer_, frame_buffer_,
       light_buffer_, column_table_, geometric_blocks_, tile_table_, partial_hessian_, partial_gradient_,
       partial_cost_, gather_offsets_, gather_entries_, vertex_albedo_;
-  std::size_t sample_triangles_bytes_ = 0, sample_barycentrics_bytes_ = 0, sample_albedo_bytes_ = 0,
+  std::size_t sample_triangles_bytes_ = 0, sample_barycentrics_bytes_ = 0, sample_key_visibility_bytes_ = 0,
+              sample_albedo_bytes_ = 0,
               plate_bytes_ = 0, column_table_bytes_ = 0, geometric_blocks_bytes_ = 0, tile_table_bytes_ = 0,
               partial_hessian_bytes_ = 0, partial_gradient_bytes_ = 0, partial_cost_bytes_ = 0,
               gather_offsets_bytes_ = 0, gather_entries_bytes_ = 0, vertex_albedo_bytes_ = 0;

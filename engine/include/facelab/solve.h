@@ -14,6 +14,7 @@
 #include "facelab/camera.h"
 #include "facelab/compute.h"
 #include "facelab/json.h"
+#include "facelab/key_light.h"
 #include "facelab/landmark_init.h"
 #include "facelab/plates.h"
 #include "facelab/plugin_host.h"
@@ -53,6 +54,10 @@ struct SolvePolicy {
   std::vector<SolveStage> stages;   // keyframe stages, in order
   SolveStage tracking;              // every frame from its neighbour
   bool per_frame_light = true;      // tracking frees a light per frame (else the keyframes' shared light)
+  // The light block holds a key light beside the SH light (facelab/key_light.h): a directional light whose cast
+  // shadows the samples see through Embree, frozen per linearisation. Its radiance starts at 0 and its direction
+  // at the SH light's brightest side when a stage first frees the light.
+  bool key_light = false;
   int window = 5;                   // frames per refinement window (0: none); windows overlap by half
   int window_iterations = 2;
   std::string albedo_update = "closed_form";  // or "adam" (docs/formats.md: measured, the closed form converges faster)
@@ -78,6 +83,7 @@ struct ActorFrame {
   Pose pose;
   std::vector<double> weights;     // expression weights (not the coupled parameters)
   ShLight light{};                 // per-frame light (the shared one until tracking frees it)
+  KeyLight key;                    // per-frame key light, as the light
   double cost = 0;                 // photometric + other terms at the end, per 1000 residuals of photometric
   double photometric_rms = 0;      // RMS of the photometric residuals (linear RGB) at the end
   double landmark_error_px = 0;    // RMS over the used landmarks
@@ -89,6 +95,7 @@ struct ActorState {
   std::vector<double> identity;    // the rig's solver modes
   std::vector<float> albedo;       // 3 per rig vertex
   ShLight light{};                 // the shared (keyframe) light
+  KeyLight key;                    // the shared key light (radiance 0 until a stage frees the light with a key)
   double specular = 1.0;           // the actor's specular scale (docs/design.md §5): the shot's, then solved
                                    // by the stages that free "specular"
   std::vector<int> keyframes;      // indices into frames

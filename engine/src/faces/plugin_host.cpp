@@ -80,7 +80,7 @@ std::string check_loss_term(const facelab_loss_term* t) {
   const std::string name = t->name;
   if (!t->version) return "loss term '" + name + "' without a version";
   if (!t->create || !t->destroy) return "loss term '" + name + "' without create or destroy";
-  if (t->blocks == 0 || (t->blocks & ~0x3fu)) return "loss term '" + name + "' with unknown parameter blocks";
+  if (t->blocks == 0 || (t->blocks & ~0x7fu)) return "loss term '" + name + "' with unknown parameter blocks";
   if (t->kind == FACELAB_LOSS_DEVICE) {
     if (!t->device_source || !t->sample)
       return "device loss term '" + name + "' without device_source or sample";

@@ -46,6 +46,7 @@ class TwinCost {
     in.pose = p.pose;
     in.camera = camera_;
     in.light = p.light;
+    in.key = p.key;
     in.specular = p.specular;
     return in;
   }
@@ -115,6 +116,7 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
   }
   if (layout.weights) blocks.push_back({"weights", layout.weights_offset(), layout.expression_count, 5e-3});
   if (layout.light) blocks.push_back({"light", layout.light_offset(), 27, 2e-2});
+  if (layout.key) blocks.push_back({"key light", layout.key_offset(), kKeyColumns, 2e-3});
   if (layout.identity) blocks.push_back({"identity", layout.identity_offset(), layout.identity_modes, 5e-2});
   if (layout.specular) blocks.push_back({"specular", layout.specular_offset(), 1, 2e-2});
 
@@ -129,6 +131,7 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
     for (double& d : direction) d /= std::sqrt(norm);
     auto moved = [&](double h) {
       FrameParameters p = at;
+      std::array<double, 2> key_steps{0, 0};
       for (int i = 0; i < b.size; ++i) {
         const int column = b.offset + i;
         const double delta = h * direction[i];
@@ -138,10 +141,21 @@ std::vector<BlockGradientCheck> check_device_term_gradient(const LossTerm& term,
           p.weights[column - layout.weights_offset()] += delta;
         else if (layout.light && column >= layout.light_offset() && column < layout.light_offset() + 27)
           p.light[(column - layout.light_offset()) / 3][(column - layout.light_offset()) % 3] += static_cast<float>(delta);
+        else if (layout.key && column >= layout.key_offset() && column < layout.key_offset() + 3)
+          p.key.radiance[column - layout.key_offset()] += static_cast<float>(delta);
+        else if (layout.key && column >= layout.key_offset() && column < layout.key_offset() + kKeyColumns)
+          key_steps[column - layout.key_offset() - 3] = delta;
         else if (layout.specular && column == layout.specular_offset())
           p.specular += static_cast<float>(delta);
         else if (layout.identity)
           p.identity[column - layout.identity_offset()] += delta;
+      }
+      if (key_steps[0] != 0 || key_steps[1] != 0) {
+        const auto t = key_tangents(at.key.direction);
+        std::array<float, 3> d;
+        for (int c = 0; c < 3; ++c)
+          d[c] = static_cast<float>(at.key.direction[c] + key_steps[0] * t[0][c] + key_steps[1] * t[1][c]);
+        p.key.direction = normalised_direction(d, "the key light's direction");
       }
       return p;
     };

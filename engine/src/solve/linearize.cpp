@@ -150,16 +150,22 @@ std::vector<int> SurfaceSamples::vertices(const std::vector<std::int32_t>& rig_t
   return out;
 }
 
+static_assert(kKeyColumns == FL_KEY_COLUMNS, "facelab/linearize.h and kernels/shared/linearize.h disagree");
+
 int FrameColumns::count() const {
-  return (pose ? 6 : 0) + (weights ? expression_count : 0) + (light ? 27 : 0) + (identity ? identity_modes : 0) +
-         (specular ? 1 : 0);
+  return (pose ? 6 : 0) + (weights ? expression_count : 0) + (light ? 27 : 0) + (key ? kKeyColumns : 0) +
+         (identity ? identity_modes : 0) + (specular ? 1 : 0);
 }
 int FrameColumns::weights_offset() const { return weights ? (pose ? 6 : 0) : -1; }
 int FrameColumns::light_offset() const {
   return light ? (pose ? 6 : 0) + (weights ? expression_count : 0) : -1;
 }
+int FrameColumns::key_offset() const {
+  return key ? (pose ? 6 : 0) + (weights ? expression_count : 0) + (light ? 27 : 0) : -1;
+}
 int FrameColumns::identity_offset() const {
-  return identity ? (pose ? 6 : 0) + (weights ? expression_count : 0) + (light ? 27 : 0) : -1;
+  return identity ? (pose ? 6 : 0) + (weights ? expression_count : 0) + (light ? 27 : 0) + (key ? kKeyColumns : 0)
+                  : -1;
 }
 int FrameColumns::specular_offset() const {
   return specular ? count() - 1 : -1;
@@ -226,6 +232,8 @@ ColumnTable ColumnTable::build(const FrameColumns& layout, const WeightCoupling&
   }
   if (layout.light)
     for (int k = 0; k < 27; ++k) add(FL_COLUMN_LIGHT, k, -1, 0, -1, 0);
+  if (layout.key)
+    for (int k = 0; k < kKeyColumns; ++k) add(FL_COLUMN_KEY, k, -1, 0, -1, 0);
   if (layout.identity)
     for (int k = 0; k < layout.identity_modes; ++k) add(FL_COLUMN_GEOMETRIC, k, k, 1.0f, -1, 0);
   if (layout.specular) add(FL_COLUMN_SPECULAR, 0, -1, 0, -1, 0);
@@ -247,7 +255,8 @@ void NormalEquations::add(const NormalEquations& other) {
 
 static_assert(kFrameConstants == FL_FRAME_FLOATS, "facelab/linearize.h and kernels/shared/linearize.h disagree");
 
-std::array<float, kFrameConstants> frame_constants(const Pose& pose, const Intrinsics& camera, float specular) {
+std::array<float, kFrameConstants> frame_constants(const Pose& pose, const Intrinsics& camera, float specular,
+                                                   const KeyLight& key) {
   std::array<float, kFrameConstants> f{};
   const Mat3 r = pose.matrix();
   for (int row = 0; row < 3; ++row) {
@@ -261,6 +270,11 @@ std::array<float, kFrameConstants> frame_constants(const Pose& pose, const Intri
   const double k[6] = {camera.fx, camera.fy, camera.cx, camera.cy, d.k1, d.k2};
   for (int i = 0; i < 6; ++i) f[FL_FRAME_CAMERA + i] = static_cast<float>(k[i]);
   f[FL_FRAME_SPECULAR] = specular;
+  const std::array<float, 6> packed = key.packed();
+  for (int i = 0; i < FL_KEY_FLOATS; ++i) f[FL_FRAME_KEY + i] = packed[i];
+  const auto tangents = key_tangents(key.direction);
+  for (int k = 0; k < 2; ++k)
+    for (int c = 0; c < 3; ++c) f[FL_FRAME_KEY_TANGENTS + 3 * k + c] = tangents[k][c];
   return f;
 }
 
@@ -343,12 +357,20 @@ void DeviceTermKernel::set_samples(const SurfaceSamples& samples, const std::vec
       throw Error(ErrorKind::kUsage, "sample triangle " + std::to_string(t) + " is not one of the rig's " +
                                          std::to_string(triangle_count))
           .kernel("linearize");
+  if (!samples.key_visibility.empty() && samples.key_visibility.size() != samples.triangles.size())
+    throw Error(ErrorKind::kUsage, std::to_string(samples.key_visibility.size()) + " key visibilities for " +
+                                       std::to_string(samples.count()) + " samples")
+        .kernel("linearize");
   samples_ = samples;
   vertex_count_ = vertex_count;
   compute::write(context_, sample_triangles_, sample_triangles_bytes_, samples.triangles, "the sample triangles",
                  kProgram);
   compute::write(context_, sample_barycentrics_, sample_barycentrics_bytes_, samples.barycentrics,
                  "the sample barycentrics", kProgram);
+  compute::write(context_, sample_key_visibility_, sample_key_visibility_bytes_,
+                 samples.key_visibility.empty() ? std::vector<float>(std::max(1, samples.count()), 1.0f)
+                                                : samples.key_visibility,
+                 "the samples' key visibility", kProgram);
   compute::write(context_, sample_albedo_, sample_albedo_bytes_,
                  std::vector<float>(6 * std::max(1, samples.count()), 0.0f), "the sample albedo gradients", kProgram);
   // Vertex → (sample, corner) lists in increasing order, for the albedo gather.
@@ -379,7 +401,7 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   cl::Kernel& kernel = linearize_kernel(columns);
   const int entries = upper_entries(columns);
   const int groups = (samples_.count() + samples_per_group_ - 1) / samples_per_group_;
-  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular);
+  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular, frame.key);
   const cl::CommandQueue& queue = context_.queue();
   compute::check(queue.enqueueWriteBuffer(frame_buffer_, CL_TRUE, 0, sizeof(float) * constants.size(), constants.data()),
                  "writing the frame constants", "linearize");
@@ -400,6 +422,7 @@ NormalEquations DeviceTermKernel::linearize(const DeviceFrameInputs& frame, cons
   int arg = 0;
   kernel.setArg(arg++, sample_triangles_);
   kernel.setArg(arg++, sample_barycentrics_);
+  kernel.setArg(arg++, sample_key_visibility_);
   kernel.setArg(arg++, samples_.count());
   kernel.setArg(arg++, samples_per_group_);
   kernel.setArg(arg++, *frame.triangles);
@@ -458,7 +481,7 @@ NormalEquations DeviceTermKernel::cost(const DeviceFrameInputs& frame) {
   NormalEquations out(0);
   if (samples_.count() == 0) return out;
   const int groups = (samples_.count() + group_size_ - 1) / group_size_;
-  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular);
+  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular, frame.key);
   const cl::CommandQueue& queue = context_.queue();
   compute::check(queue.enqueueWriteBuffer(frame_buffer_, CL_TRUE, 0, sizeof(float) * constants.size(), constants.data()),
                  "writing the frame constants", "evaluate_cost");
@@ -470,6 +493,7 @@ NormalEquations DeviceTermKernel::cost(const DeviceFrameInputs& frame) {
   int arg = 0;
   cost_kernel_.setArg(arg++, sample_triangles_);
   cost_kernel_.setArg(arg++, sample_barycentrics_);
+  cost_kernel_.setArg(arg++, sample_key_visibility_);
   cost_kernel_.setArg(arg++, samples_.count());
   cost_kernel_.setArg(arg++, *frame.triangles);
   cost_kernel_.setArg(arg++, *frame.camera_positions);
@@ -539,8 +563,9 @@ bool evaluate_sample(const LossTerm& term, const std::vector<float>& params, con
   fl_barycentric_weights(b1, b2, w);
   const int window[4] = {plate.x0, plate.y0, plate.pixels.width, plate.pixels.height};
   count = 0;
+  const float key_visibility = samples.key_visibility.empty() ? 1.0f : samples.key_visibility[s];
   if (fl_sample_setup(frame.camera_positions->data(), frame.normals->data(), frame.albedo->data(), vertices, b1, b2,
-                      constants, plate.pixels.rgb.data(), window, &frame.light[0][0], &sample))
+                      key_visibility, constants, plate.pixels.rgb.data(), window, &frame.light[0][0], &sample))
     count = term.sample(sample, params.data(), r, d);
   bool usable = count > 0 && count <= FACELAB_SAMPLE_MAX_RESIDUALS;
   for (int m = 0; m < count && usable; ++m) usable = std::isfinite(r[m]);
@@ -558,7 +583,7 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
       frame.normal_derivatives->size() < 6 * std::size_t(frame.vertex_count) * fl_column_stride(columns))
     throw Error(ErrorKind::kUsage, "the twin's linearisation needs the normal derivatives of its column table");
   const std::vector<float> params = term.parameters();
-  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular);
+  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular, frame.key);
   if (albedo_gradient) albedo_gradient->assign(6 * std::size_t(vertex_count), 0.0f);
   const RobustLoss& robust = term.robust();
   const int kind = static_cast<int>(robust.kind);
@@ -589,6 +614,10 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
           row[c] = d.d_light[m][index];
         } else if (ckind == FL_COLUMN_SPECULAR) {
           row[c] = d.d_specular[m];
+        } else if (ckind == FL_COLUMN_KEY) {
+          float key_row[FL_KEY_COLUMNS];
+          fl_key_row(&d, m, constants.data(), key_row);
+          row[c] = key_row[index];
         } else {
           float direction[3], turn[3];
           fl_column_directions(frame.normal_derivatives->data(), columns, c, v, w, direction, turn);
@@ -617,7 +646,7 @@ NormalEquations linearize_twin(const LossTerm& term, const SurfaceSamples& sampl
 std::vector<float> residuals_twin(const LossTerm& term, const SurfaceSamples& samples, const PlateWindow& plate,
                                   const TwinFrameInputs& frame) {
   const std::vector<float> params = term.parameters();
-  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular);
+  const auto constants = frame_constants(frame.pose, frame.camera, frame.specular, frame.key);
   std::vector<float> out(std::size_t(FACELAB_SAMPLE_MAX_RESIDUALS) * samples.count(),
                          std::numeric_limits<float>::quiet_NaN());
   for (int s = 0; s < samples.count(); ++s) {

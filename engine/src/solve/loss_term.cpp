@@ -5,6 +5,7 @@
 #include "facelab/error.h"
 #include "facelab/plugin/loss.h"
 #include "host_callbacks.h"
+#include "shared/linearize.h"
 
 namespace facelab {
 
@@ -100,7 +101,7 @@ std::vector<float> LossTerm::parameters() const {
 
 int LossTerm::sample(const facelab_sample& s, const float* params, float* residuals,
                      facelab_sample_derivatives& d) const {
-  for (float& v : d.d_specular) v = 0.0f;  // ABI 1.3: left alone by a term that does not shade with the lobe
+  fl_clear_appended_derivatives(&d);  // left alone by a term that does not shade with the lobe or the key
   return descriptor_->sample(&s, params, residuals, &d);
 }
 

@@ -65,7 +65,7 @@ void NormalDerivativesKernel::compute(const cl::Buffer& positions, const Normals
                  "the column coefficients", kKernel);
   compute::write(context_, geometric_blocks_, geometric_blocks_bytes_, table.geometric_blocks(),
                  "the geometric column blocks", kKernel);
-  const auto constants = frame_constants(pose, Intrinsics{}, 0.0f);
+  const auto constants = frame_constants(pose, Intrinsics{}, 0.0f, KeyLight{});
   compute::check(queue.enqueueWriteBuffer(frame_, CL_TRUE, 0, sizeof(float) * constants.size(), constants.data()),
                  "writing the frame constants", kKernel);
   const int list_count = static_cast<int>(vertices_list_.size());
@@ -115,7 +115,7 @@ std::vector<float> normal_derivatives_twin(const std::vector<float>& positions,
   const int vertex_count = static_cast<int>(adjacency.offsets.size()) - 1;
   const int stride = fl_column_stride(table.count());
   std::vector<float> out(6 * std::size_t(vertex_count) * stride, 0.0f);
-  const auto frame = frame_constants(pose, Intrinsics{}, 0.0f);
+  const auto frame = frame_constants(pose, Intrinsics{}, 0.0f, KeyLight{});
   for (int column = 0; column < table.count(); ++column) {
     if (table.columns[4 * column] != FL_COLUMN_GEOMETRIC) continue;
     const int shape_a = table.columns[4 * column + 2], shape_b = table.columns[4 * column + 3];

@@ -79,8 +79,9 @@ SolvePolicy SolvePolicy::parse(const json::Value& solve, const std::string& file
   SolvePolicy p = defaults();
   if (solve.is_null()) return p;
   const json::Object o(solve, file, "solve");
-  o.warn_unknown({"keyframes", "max_samples", "face_levels_max_pixels", "stages", "tracking", "per_frame_light", "window",
-                  "window_iterations", "albedo", "check_gradients", "terms", "checkpoint_every"});
+  o.warn_unknown({"keyframes", "max_samples", "face_levels_max_pixels", "stages", "tracking", "per_frame_light",
+                  "key_light", "window", "window_iterations", "albedo", "check_gradients", "terms",
+                  "checkpoint_every"});
   p.keyframes = o.get_or<int>("keyframes", p.keyframes);
   p.max_samples = o.get_or<int>("max_samples", p.max_samples);
   if (p.keyframes < 1) throw o.error("keyframes", "must be at least 1");
@@ -109,6 +110,7 @@ SolvePolicy SolvePolicy::parse(const json::Value& solve, const std::string& file
   }
   if (auto t = o.optional_object("tracking")) p.tracking = parse_stage(*t, p.tracking);
   p.per_frame_light = o.get_or<bool>("per_frame_light", p.per_frame_light);
+  p.key_light = o.get_or<bool>("key_light", p.key_light);
   p.window = o.get_or<int>("window", p.window);
   p.window_iterations = o.get_or<int>("window_iterations", p.window_iterations);
   if (p.window == 1 || p.window < 0) throw o.error("window", "0 (no windows) or at least 2 frames");

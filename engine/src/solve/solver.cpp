@@ -27,6 +27,20 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The box of the key light's direction steps per LM step (key_tangents: about radians).
+constexpr double kKeyStep = 0.5;
+
+// Where a key light starts before it has any radiance: toward the SH light's brightest side, its band 1
+// (rows 1, 2, 3 hold y, z, x; summed over the channels), else toward the camera. From there the shadows' pull on
+// the direction begins as soon as the key has radiance.
+std::array<float, 3> key_direction_from(const ShLight& light) {
+  std::array<float, 3> d{0, 0, 0};
+  for (int c = 0; c < 3; ++c) d[0] += light[3][c], d[1] += light[1][c], d[2] += light[2][c];
+  const float norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  const float level = std::fabs(light[0][0]) + std::fabs(light[0][1]) + std::fabs(light[0][2]);
+  if (!(norm > 1e-3f * level) || !(norm > 0)) return KeyLight{}.direction;
+  return {d[0] / norm, d[1] / norm, d[2] / norm};
+}
 
 // The plate at pyramid level l: 2×2 box averages, level by level (DESIGN.md §4: size ⌈W/2ˡ⌉ × ⌈H/2ˡ⌉, a
 // missing last column or row repeats the edge).
@@ -205,6 +219,31 @@ struct ActorSolver::Impl {
   const ShLight& light_of(const Problem& p, const ActorState& state, int index) const {
     return p.shared_light ? state.light : state.frames[index].light;
   }
+  const KeyLight& key_of(const Problem& p, const ActorState& state, int index) const {
+    return p.shared_light ? state.key : state.frames[index].key;
+  }
+  // The light block's columns: the SH light's 27, then the key light's (radiance, direction steps) when the
+  // policy has one.
+  int light_columns() const { return 27 + (policy.key_light ? kKeyColumns : 0); }
+
+  // The light block's parameters at `light` and `key`: the direction's steps are 0 at the current direction.
+  void gather_light(const ShLight& light, const KeyLight& key, double* x) const {
+    for (int k = 0; k < 27; ++k) x[k] = light[k / 3][k % 3];
+    if (!policy.key_light) return;
+    for (int c = 0; c < 3; ++c) x[27 + c] = key.radiance[c];
+    x[30] = x[31] = 0;
+  }
+  // And back: the direction moved by its steps along key_tangents of the direction it had (the state's, which the
+  // parameters were gathered at).
+  void scatter_light(const double* x, ShLight& light, KeyLight& key) const {
+    for (int k = 0; k < 27; ++k) light[k / 3][k % 3] = static_cast<float>(x[k]);
+    if (!policy.key_light) return;
+    for (int c = 0; c < 3; ++c) key.radiance[c] = static_cast<float>(x[27 + c]);
+    const auto t = key_tangents(key.direction);
+    std::array<float, 3> moved;
+    for (int c = 0; c < 3; ++c) moved[c] = static_cast<float>(key.direction[c] + x[30] * t[0][c] + x[31] * t[1][c]);
+    key.direction = normalised_direction(moved, "the key light's direction");
+  }
 
   Problem make_problem(const std::vector<int>& indices, const StageBlocks& blocks, bool shared_light, int level,
                        bool temporal, std::vector<int> context = {}) const {
@@ -222,10 +261,10 @@ struct ActorSolver::Impl {
       slot.index = index;
       if (blocks.pose) slot.pose = column, column += 6;
       if (blocks.weights) slot.weights = column, column += expressions;
-      if (blocks.light && !shared_light) slot.light = column, column += 27;
+      if (blocks.light && !shared_light) slot.light = column, column += light_columns();
       p.frames.push_back(std::move(slot));
     }
-    if (blocks.light && shared_light) p.shared_light_column = column, column += 27;
+    if (blocks.light && shared_light) p.shared_light_column = column, column += light_columns();
     if (blocks.identity && in.solve_identity) p.identity_column = column, column += modes;
     if (blocks.specular) p.specular_column = column, column += 1;
     p.columns = column;
@@ -242,11 +281,9 @@ struct ActorSolver::Impl {
         const std::vector<double> params = coupling.parameters(f.weights);
         std::copy(params.begin(), params.end(), x.begin() + s.weights);
       }
-      if (s.light >= 0)
-        for (int k = 0; k < 27; ++k) x[s.light + k] = f.light[k / 3][k % 3];
+      if (s.light >= 0) gather_light(f.light, f.key, &x[s.light]);
     }
-    if (p.shared_light_column >= 0)
-      for (int k = 0; k < 27; ++k) x[p.shared_light_column + k] = state.light[k / 3][k % 3];
+    if (p.shared_light_column >= 0) gather_light(state.light, state.key, &x[p.shared_light_column]);
     if (p.identity_column >= 0) std::copy(state.identity.begin(), state.identity.end(), x.begin() + p.identity_column);
     if (p.specular_column >= 0) x[p.specular_column] = state.specular;
     return x;
@@ -259,11 +296,9 @@ struct ActorSolver::Impl {
         for (int k = 0; k < 3; ++k) f.pose.rotation[k] = x[s.pose + k], f.pose.translation[k] = x[s.pose + 3 + k];
       if (s.weights >= 0)
         f.weights = coupling.weights(std::vector<double>(x.begin() + s.weights, x.begin() + s.weights + rig.expression_count()));
-      if (s.light >= 0)
-        for (int k = 0; k < 27; ++k) f.light[k / 3][k % 3] = static_cast<float>(x[s.light + k]);
+      if (s.light >= 0) scatter_light(&x[s.light], f.light, f.key);
     }
-    if (p.shared_light_column >= 0)
-      for (int k = 0; k < 27; ++k) state.light[k / 3][k % 3] = static_cast<float>(x[p.shared_light_column + k]);
+    if (p.shared_light_column >= 0) scatter_light(&x[p.shared_light_column], state.light, state.key);
     if (p.identity_column >= 0)
       std::copy(x.begin() + p.identity_column, x.begin() + p.identity_column + modes, state.identity.begin());
     if (p.specular_column >= 0) state.specular = x[p.specular_column];
@@ -276,6 +311,15 @@ struct ActorSolver::Impl {
       if (s.weights >= 0)
         for (int j = 0; j < rig.expression_count(); ++j) lo[s.weights + j] = 0, hi[s.weights + j] = 1;
     if (p.specular_column >= 0) lo[p.specular_column] = 0, hi[p.specular_column] = kMaxSpecular;
+    // The key's radiance is a light's: never negative. Its direction moves by at most 0.5 rad-ish per step, so
+    // that one step cannot swing it past the face, where its shadows (frozen per linearisation) say nothing.
+    auto key_box = [&](int light) {
+      if (light < 0 || !policy.key_light) return;
+      for (int c = 0; c < 3; ++c) lo[light + 27 + c] = 0;
+      for (int k = 0; k < 2; ++k) lo[light + 30 + k] = -kKeyStep, hi[light + 30 + k] = kKeyStep;
+    };
+    for (const FrameSlot& s : p.frames) key_box(s.light);
+    key_box(p.shared_light_column);
   }
 
   FrameColumns local_layout(const Problem& p, const FrameSlot& s) const {
@@ -283,6 +327,7 @@ struct ActorSolver::Impl {
     c.pose = s.pose >= 0;
     c.weights = s.weights >= 0;
     c.light = s.light >= 0 || p.shared_light_column >= 0;
+    c.key = c.light && policy.key_light;
     c.identity = p.identity_column >= 0;
     c.specular = p.specular_column >= 0;
     c.expression_count = rig.expression_count();
@@ -296,7 +341,7 @@ struct ActorSolver::Impl {
     for (int k = 0; k < 6 && s.pose >= 0; ++k) map.push_back(s.pose + k);
     for (int k = 0; k < rig.expression_count() && s.weights >= 0; ++k) map.push_back(s.weights + k);
     const int light = s.light >= 0 ? s.light : p.shared_light_column;
-    for (int k = 0; k < 27 && light >= 0; ++k) map.push_back(light + k);
+    for (int k = 0; k < light_columns() && light >= 0; ++k) map.push_back(light + k);
     for (int k = 0; k < modes && p.identity_column >= 0; ++k) map.push_back(p.identity_column + k);
     if (p.specular_column >= 0) map.push_back(p.specular_column);
     return map;
@@ -313,6 +358,7 @@ struct ActorSolver::Impl {
       std::vector<float> full_occluders, occluders;
       if (in.occluders) full_occluders = in.occluders(f.frame), occluders = occluders_at(full_occluders, p.level);
       s.samples = device.draw_samples(p.camera, policy.max_samples, in.occluders ? &occluders : nullptr);
+      device.set_key_visibility(s.samples, key_of(p, state, s.index));
       const PixelRegion wanted = device.sample_window(p.camera, 8);
       const PixelRegion& held = s.window_region;
       const int step = 1 << p.level;
@@ -387,6 +433,11 @@ struct ActorSolver::Impl {
     return FACELAB_BAD_ARGUMENT;
   }
 
+  // The key block's values as host terms see them: the parameters at the linearisation point.
+  static std::vector<double> key_values(const KeyLight& key) {
+    return {key.radiance[0], key.radiance[1], key.radiance[2], 0.0, 0.0};
+  }
+
   void build_view(HostView& hv, const Problem& p, const ActorState& state) {
     hv.impl = this;
     hv.problem = &p;
@@ -412,11 +463,15 @@ struct ActorSolver::Impl {
         std::vector<double> light(27);
         for (int k = 0; k < 27; ++k) light[k] = f.light[k / 3][k % 3];
         add(FACELAB_BLOCK_LIGHT, f.frame, light, slot ? slot->light : -1);
+        if (policy.key_light)
+          add(FACELAB_BLOCK_KEY, f.frame, key_values(f.key), slot && slot->light >= 0 ? slot->light + 27 : -1);
       }
     }
     std::vector<double> light(27);
     for (int k = 0; k < 27; ++k) light[k] = state.light[k / 3][k % 3];
     add(FACELAB_BLOCK_LIGHT, -1, light, p.shared_light_column);
+    if (policy.key_light)
+      add(FACELAB_BLOCK_KEY, -1, key_values(state.key), p.shared_light_column >= 0 ? p.shared_light_column + 27 : -1);
     add(FACELAB_BLOCK_IDENTITY, -1, state.identity, p.identity_column);
     add(FACELAB_BLOCK_SPECULAR, -1, {state.specular}, p.specular_column);
     for (std::size_t i = 0; i < hv.blocks.size(); ++i) hv.blocks[i].values = hv.values[i].data();
@@ -577,8 +632,9 @@ struct ActorSolver::Impl {
       const ColumnTable table =
           ColumnTable::build(layout, coupling, coupling.parameters(state.frames[s.index].weights));
       const auto derivatives_start = Clock::now();
-      const DeviceFrameInputs inputs =
+      DeviceFrameInputs inputs =
           device.linearization_inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index), table);
+      inputs.key = key_of(p, state, s.index);
       timings.normal_derivatives_ms += ms_since(derivatives_start);
       for (std::size_t t = 0; t < kernels.size(); ++t) {
         DeviceTermKernel& kernel = *kernels[t];
@@ -619,7 +675,9 @@ struct ActorSolver::Impl {
       prepare_frame(p, s, state, false);
       for (auto& kernel : kernels) {
         load_samples(*kernel, s, p.level);
-        total += kernel->cost(device.inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index))).cost;
+        DeviceFrameInputs inputs = device.inputs(state.frames[s.index].pose, p.camera, light_of(p, state, s.index));
+        inputs.key = key_of(p, state, s.index);
+        total += kernel->cost(inputs).cost;
       }
     }
     if (host) total += host_cost(p, state, nullptr);
@@ -715,6 +773,7 @@ struct ActorSolver::Impl {
       const bool small = lin.cost - trial_cost < 1e-5 * lin.cost;
       state.frames.swap(trial.frames);
       state.light = trial.light;
+      state.key = trial.key;
       state.identity = trial.identity;
       state.specular = trial.specular;
       level.after = trial_cost;
@@ -750,7 +809,7 @@ struct ActorSolver::Impl {
     const FrameSlot& s = p.frames.front();
     const ActorFrame& f = state.frames[s.index];
     FrameParameters at{f.pose, coupling.parameters(f.weights), state.identity, light_of(p, state, s.index),
-                       static_cast<float>(state.specular)};
+                       key_of(p, state, s.index), static_cast<float>(state.specular)};
     for (const auto& term : device_terms) {
       for (const BlockGradientCheck& c :
            check_device_term_gradient(*term, rig, modes, s.samples, s.window, state.albedo, at, local_layout(p, s), p.camera)) {
@@ -774,7 +833,7 @@ struct ActorSolver::Impl {
     if (s.pose >= 0) blocks.push_back({"pose rotation", s.pose, 3, 1e-5}), blocks.push_back({"pose translation", s.pose + 3, 3, 1e-4});
     if (s.weights >= 0) blocks.push_back({"weights", s.weights, rig.expression_count(), 1e-5});
     const int light = s.light >= 0 ? s.light : p.shared_light_column;
-    if (light >= 0) blocks.push_back({"light", light, 27, 1e-5});
+    if (light >= 0) blocks.push_back({"light", light, light_columns(), 1e-5});
     if (p.identity_column >= 0) blocks.push_back({"identity", p.identity_column, modes, 1e-5});
     for (const auto& term : host_terms) {
       if (!host_term_used(p, *term)) continue;
@@ -915,6 +974,7 @@ StageReport ActorSolver::solve_keyframes(ActorState& state, const SolveStage& st
   }
   const auto start = Clock::now();
   m.device.set_albedo(state.albedo);
+  if (m.policy.key_light && b.light && !state.key.on()) state.key.direction = key_direction_from(state.light);
   for (int level : stage.levels) {
     Problem p = m.make_problem(state.keyframes, stage.blocks, true, level, false);
     report = m.levenberg_marquardt(p, state, stage.iterations, report);
@@ -970,8 +1030,9 @@ double ActorSolver::photometric_rms(const ActorState& state, int index, int leve
   m.prepare_frame(p, s, state, true);
   m.rms_kernel->set_samples(s.samples, m.rig.triangles, m.rig.vertex_count);
   m.rms_kernel->set_plate(s.window);
-  const NormalEquations e =
-      m.rms_kernel->cost(m.device.inputs(state.frames[index].pose, p.camera, m.light_of(p, state, index)));
+  DeviceFrameInputs inputs = m.device.inputs(state.frames[index].pose, p.camera, m.light_of(p, state, index));
+  inputs.key = m.key_of(p, state, index);
+  const NormalEquations e = m.rms_kernel->cost(inputs);
   return e.residuals > 0 ? std::sqrt(2 * e.cost / e.residuals) : 0.0;
 }
 
@@ -985,7 +1046,7 @@ std::vector<StageReport> ActorSolver::run(ActorState& state, const std::function
     return reports;
   }
   if (!m.policy.per_frame_light)
-    for (ActorFrame& f : state.frames) f.light = state.light;
+    for (ActorFrame& f : state.frames) f.light = state.light, f.key = state.key;
   // Resume: the stages a checkpoint's state has completed are not run again (DESIGN.md §9).
   std::size_t first_stage = 0;
   const bool past_keyframes = state.stage == "tracking" || state.stage == "windows";
@@ -997,7 +1058,8 @@ std::vector<StageReport> ActorSolver::run(ActorState& state, const std::function
     if (checkpoint) checkpoint(state);
   }
   if (!past_keyframes)
-    for (int k : state.keyframes) state.frames[k].light = state.light, state.frames[k].tracked = true;
+    for (int k : state.keyframes)
+      state.frames[k].light = state.light, state.frames[k].key = state.key, state.frames[k].tracked = true;
   m.device.set_albedo(state.albedo);
   const auto start = Clock::now();
   StageReport tracking;
@@ -1017,6 +1079,7 @@ std::vector<StageReport> ActorSolver::run(ActorState& state, const std::function
     // neighbour's weights in a basin (a closed lid over an open eye) that the photometric term does not leave.
     const int from = previous >= 0 ? previous : state.keyframes.front();
     f.light = state.frames[from].light;
+    f.key = state.frames[from].key;
     try {
       m.choose_start(state, i, state.frames[from].weights);
       tracking.add(track(state, i));

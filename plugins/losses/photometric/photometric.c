@@ -38,12 +38,12 @@ static const char* const kConfigKeys[] = {
 static const facelab_loss_term kTerm = {
     sizeof(facelab_loss_term),
     "photometric",
-    "1.1.0",
-    "the plate against the rig's shading (SH diffuse and the actor's specular lobe) at the visibility buffer's "
-    "surface samples, per RGB channel",
+    "1.2.0",
+    "the plate against the rig's shading (SH diffuse, the key light with its cast shadows and the actor's "
+    "specular lobe) at the visibility buffer's surface samples, per RGB channel",
     FACELAB_LOSS_DEVICE,
     FACELAB_BLOCK_POSE | FACELAB_BLOCK_WEIGHTS | FACELAB_BLOCK_LIGHT | FACELAB_BLOCK_ALBEDO | FACELAB_BLOCK_IDENTITY |
-        FACELAB_BLOCK_SPECULAR,
+        FACELAB_BLOCK_SPECULAR | FACELAB_BLOCK_KEY,
     kConfigKeys,
     create,
     destroy,
@@ -60,7 +60,7 @@ FACELAB_PLUGIN_EXPORT int facelab_plugin_register(const facelab_host_api* host, 
       host->struct_size < offsetof(facelab_host_api, register_loss_term) + sizeof(host->register_loss_term) ||
       !host->register_loss_term) {
     host->set_error(host->host,
-                    "photometric needs a host of plugin ABI 1.3 or newer (facelab_sample's view and specular)");
+                    "photometric needs a host of plugin ABI 1.4 or newer (facelab_sample's key light)");
     return FACELAB_ERROR;
   }
   return host->register_loss_term(registry, &kTerm);

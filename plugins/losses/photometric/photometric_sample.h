@@ -1,11 +1,11 @@
 /* The photometric term's per-sample function (DESIGN.md §5): the plate against the rig's shading at the surface
    point the visibility buffer found, one residual per colour channel,
-     r_c = I_c(u, v) − a_c · Σ_k L_kc Y_k(n) − s · F(n·v) · Σ_k L_kc Ŷ_k(r),
-   the diffuse part and the engine's white specular lobe: the light's radiance along the mirrored view r
-   (Ŷ = radiance_sh) weighted by the actor's scale s and skin's Fresnel F (facelab_skin_fresnel). The plate's
-   colour moves with the sample's projection (d_uv = ∇I); the shading moves with the normal, the albedo, the light,
-   the scale s and, through the view, the position. Compiled for the device by the engine and for the host by the
-   plugin. */
+     r_c = I_c(u, v) − a_c · (Σ_k L_kc Y_k(n) + V · K_c · max(0, n·d)) − s · F(n·v) · Σ_k L_kc Ŷ_k(r),
+   the diffuse part with the key light (direction d, radiance K, the sample's frozen visibility V toward it) and
+   the engine's white specular lobe: the SH light's radiance along the mirrored view r (Ŷ = radiance_sh) weighted
+   by the actor's scale s and skin's Fresnel F (facelab_skin_fresnel). The plate's colour moves with the sample's
+   projection (d_uv = ∇I); the shading moves with the normal, the albedo, the light, the key, the scale s and,
+   through the view, the position. Compiled for the device by the engine and for the host by the plugin. */
 #ifndef FACELAB_PHOTOMETRIC_SAMPLE_H
 #define FACELAB_PHOTOMETRIC_SAMPLE_H
 
@@ -21,13 +21,23 @@ FACELAB_SAMPLE_FN int photometric_sample(const facelab_sample* s, FACELAB_SAMPLE
   dfresnel = s->specular * dfresnel;
   const float distance2 = (s->x[0] * s->x[0] + s->x[1] * s->x[1]) + s->x[2] * s->x[2];
   const float inverse_distance = 1.0f / FACELAB_SAMPLE_SQRT(distance2);
+  const float* d_key = s->key_direction;
+  const float key_cosine = (n[0] * d_key[0] + n[1] * d_key[1]) + n[2] * d_key[2];
+  const float key_lit = key_cosine > 0.0f ? s->key_visibility : 0.0f; /* ∂ V·max(0, n·d) / ∂(n·d) */
   for (int ch = 0; ch < 3; ++ch) {
     float irradiance = 0.0f, radiance = 0.0f;
     for (int k = 0; k < 9; ++k) {
       irradiance = irradiance + s->light[3 * k + ch] * s->sh[k];
       radiance = radiance + s->light[3 * k + ch] * s->radiance_sh[k];
     }
+    const float key = key_lit * key_cosine; /* V · max(0, n·d) */
+    irradiance = irradiance + s->key_radiance[ch] * key;
     residuals[ch] = (s->plate[ch] - s->albedo[ch] * irradiance) - fresnel * radiance;
+    const float key_slope = s->albedo[ch] * s->key_radiance[ch] * key_lit; /* −∂r/∂(n·d) */
+    for (int j = 0; j < 3; ++j) {
+      d->d_key_radiance[ch][j] = j == ch ? -s->albedo[ch] * key : 0.0f;
+      d->d_key_direction[ch][j] = -key_slope * n[j];
+    }
     d->d_specular[ch] = -skin * radiance;
     d->d_uv[ch][0] = s->plate_du[ch];
     d->d_uv[ch][1] = s->plate_dv[ch];
@@ -45,7 +55,7 @@ FACELAB_SAMPLE_FN int photometric_sample(const facelab_sample* s, FACELAB_SAMPLE
       for (int k = 0; k < 9; ++k) dn = dn + s->light[3 * k + ch] * s->sh_dn[9 * j + k];
       const float spec_n = dfresnel * radiance * v[j] + 2.0f * (nv * gr[j] + v[j] * gn);
       spec_v[j] = dfresnel * radiance * n[j] + (2.0f * n[j] * gn - gr[j]);
-      d->d_n[ch][j] = -s->albedo[ch] * dn - spec_n;
+      d->d_n[ch][j] = (-s->albedo[ch] * dn - spec_n) - key_slope * d_key[j];
       d->d_albedo[ch][j] = j == ch ? -irradiance : 0.0f;
     }
     /* v = −x/|x|: ∂v/∂x = −(I − v vᵀ)/|x|, and the residual is minus the specular. */

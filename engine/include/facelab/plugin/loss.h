@@ -1,4 +1,4 @@
-/* Loss-term plugins (DESIGN.md §6, §7; ABI 1.2): a term of the solve's cost E(θ) = Σ_t λ_t Σ_i ρ_t(r_i(θ)).
+/* Loss-term plugins (DESIGN.md §6, §7; ABI 1.2, key light 1.4): a term of the solve's cost E(θ) = Σ_t λ_t Σ_i ρ_t(r_i(θ)).
  * A term declares its name, the parameter blocks it touches and its config keys, and is one of two kinds:
  *   FACELAB_LOSS_DEVICE: a per-sample function (plugin/loss_sample.h) in OpenCL C 1.2 source that the engine
  *     compiles into its linearisation kernel and chains to the parameters there (dense, per-pixel terms);
@@ -23,7 +23,10 @@ typedef enum facelab_block_kind {
   FACELAB_BLOCK_LIGHT = 1u << 2,    /* per frame or per shot: 27 SH coefficients, light[3k + c] */
   FACELAB_BLOCK_ALBEDO = 1u << 3,   /* per actor: RGB per vertex (gradient only) */
   FACELAB_BLOCK_IDENTITY = 1u << 4, /* per actor: the rig's solver_modes identity weights α */
-  FACELAB_BLOCK_SPECULAR = 1u << 5  /* per actor (ABI 1.3): the scale s of the image model's specular lobe (1) */
+  FACELAB_BLOCK_SPECULAR = 1u << 5, /* per actor (ABI 1.3): the scale s of the image model's specular lobe (1) */
+  FACELAB_BLOCK_KEY = 1u << 6       /* per frame or per shot, as the light (ABI 1.4): the key light's radiance
+                                       (3, RGB), then two steps of its direction along fixed tangents (2, 0 at the
+                                       values given); the columns follow the light's */
 } facelab_block_kind;
 
 typedef enum facelab_loss_kind { FACELAB_LOSS_DEVICE = 1, FACELAB_LOSS_HOST = 2 } facelab_loss_kind;

@@ -8,8 +8,9 @@
  * returns how many residuals (at most FACELAB_SAMPLE_MAX_RESIDUALS) it wrote, and for each residual m its
  * derivatives with respect to the per-sample quantities; the engine chains them to the parameters:
  *   ∂r/∂θ = (d_uv · ∂π/∂X + d_x) · ∂X/∂θ + d_n · ∂n/∂θ + d_albedo · ∂a/∂θ + d_light · ∂L/∂θ
- *           + d_specular · ∂s/∂θ.
- * Fill every derivative of every residual written (the engine does not clear them, d_specular aside). No float3
+ *           + d_specular · ∂s/∂θ + d_key_radiance · ∂K/∂θ + d_key_direction · ∂d/∂θ.
+ * Fill every derivative of every residual written (the engine does not clear them, except those added after
+ * ABI 1.2: d_specular, d_key_radiance, d_key_direction). No float3
  * here: the layout is the same on every device and in C. Symbols carry the plugin's name as prefix. */
 #ifndef FACELAB_PLUGIN_LOSS_SAMPLE_H
 #define FACELAB_PLUGIN_LOSS_SAMPLE_H
@@ -55,6 +56,14 @@ typedef struct facelab_sample {
   float radiance_sh[9];
   float radiance_sh_dr[27];
   float specular;
+  /* ABI 1.4. The key light (docs/design.md §5): a directional light beside the SH light, key_direction the unit
+   * vector toward it, key_radiance its RGB in the light rows' units (an unshadowed surface of albedo a facing it
+   * gains a·key_radiance), key_visibility 1 where the sample sees it and 0 in its cast shadow (the engine's Embree
+   * test, frozen within a linearisation, so it has no derivative). The engine's image model adds
+   * a_c · key_visibility · key_radiance_c · max(0, n·key_direction) to the diffuse; radiance 0: no key. */
+  float key_direction[3];
+  float key_radiance[3];
+  float key_visibility;
 } facelab_sample;
 
 typedef struct facelab_sample_derivatives {
@@ -66,6 +75,10 @@ typedef struct facelab_sample_derivatives {
   /* ABI 1.3: ∂r/∂s along the actor's specular scale s (`specular` above). The engine sets it to 0 before the
    * call, so that a term that does not shade with the lobe leaves it alone. */
   float d_specular[FACELAB_SAMPLE_MAX_RESIDUALS];
+  /* ABI 1.4: ∂r/∂K along the key's radiance and ∂r/∂d along its direction (the engine projects it on the
+   * direction's tangents). Set to 0 by the engine before the call. */
+  float d_key_radiance[FACELAB_SAMPLE_MAX_RESIDUALS][3];
+  float d_key_direction[FACELAB_SAMPLE_MAX_RESIDUALS][3];
 } facelab_sample_derivatives;
 
 /* The engine's image model (DESIGN.md §5, docs/design.md §5) weighs its white specular lobe by Schlick's Fresnel

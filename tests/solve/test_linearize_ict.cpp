@@ -33,7 +33,7 @@ class LinearizeIct : public ::testing::Test {
     state_.key.radiance = {0.5f, 0.45f, 0.4f};
     frame_.evaluate(state_);
     samples_ = frame_.device->draw_samples(frame_.camera, 4000);
-    frame_.device->set_key_visibility(samples_, state_.key);
+    frame_.device->set_key_visibility(samples_, state_.key.direction);
     window_ = frame_.window();
     ASSERT_GT(samples_.count(), 1500);
     const auto shadowed = std::count(samples_.key_visibility.begin(), samples_.key_visibility.end(), 0.0f);

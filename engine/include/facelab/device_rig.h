@@ -50,10 +50,10 @@ class DeviceRig {
   // takes it) puts nothing nearer. Every pixel is rasterised.
   std::vector<std::uint8_t> coverage(const Intrinsics& camera, const PixelRegion& region,
                                      const std::vector<float>* occluder_depth = nullptr);
-  // Fills samples.key_visibility at the last evaluation: each sample's visibility toward `key`
-  // (VertexVisibility::key_visibility on the opaque triangles, refit to this evaluation), 0 in its cast shadows;
-  // clears it when the key is off.
-  void set_key_visibility(SurfaceSamples& samples, const KeyLight& key);
+  // Fills samples.key_visibility at the last evaluation: each sample's visibility toward a key light in the unit
+  // camera-space `direction` (VertexVisibility::key_visibility on the opaque triangles, refit to this evaluation),
+  // 0 in its cast shadows. Whatever the key's radiance: a key that starts at 0 needs its shadows to grow.
+  void set_key_visibility(SurfaceSamples& samples, const std::array<float, 3>& direction);
   // The region of the plate the last evaluation's sample region covers, grown by `margin` pixels.
   PixelRegion sample_window(const Intrinsics& camera, int margin) const;
 

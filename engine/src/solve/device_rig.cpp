@@ -180,9 +180,9 @@ SurfaceSamples DeviceRig::draw_samples(const Intrinsics& camera, int max_samples
   return samples;
 }
 
-void DeviceRig::set_key_visibility(SurfaceSamples& samples, const KeyLight& key) {
+void DeviceRig::set_key_visibility(SurfaceSamples& samples, const std::array<float, 3>& direction) {
   samples.key_visibility.clear();
-  if (!key.on() || samples.count() == 0) return;
+  if (samples.count() == 0) return;
   if (!key_occluders_)
     key_occluders_ = std::make_unique<VertexVisibility>(rig_.triangles, rig_.vertex_count, opaque_);
   const std::vector<float> positions = evaluator_.read().camera_positions;
@@ -197,7 +197,7 @@ void DeviceRig::set_key_visibility(SurfaceSamples& samples, const KeyLight& key)
     fl_interpolate3(positions.data(), vertices, w, &points[3 * std::size_t(s)]);
     for (int k = 0; k < 3; ++k) corners[3 * std::size_t(s) + k] = vertices[k];
   }
-  samples.key_visibility = key_occluders_->key_visibility(points, corners, key.direction);
+  samples.key_visibility = key_occluders_->key_visibility(points, corners, direction);
 }
 
 DeviceFrameInputs DeviceRig::inputs(const Pose& pose, const Intrinsics& camera, const ShLight& light) const {

@@ -30,16 +30,18 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // The box of the key light's direction steps per LM step (key_tangents: about radians).
 constexpr double kKeyStep = 0.5;
 
-// Where a key light starts before it has any radiance: toward the SH light's brightest side, its band 1
-// (rows 1, 2, 3 hold y, z, x; summed over the channels), else toward the camera. From there the shadows' pull on
-// the direction begins as soon as the key has radiance.
-std::array<float, 3> key_direction_from(const ShLight& light) {
-  std::array<float, 3> d{0, 0, 0};
-  for (int c = 0; c < 3; ++c) d[0] += light[3][c], d[1] += light[1][c], d[2] += light[2][c];
-  const float norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  const float level = std::fabs(light[0][0]) + std::fabs(light[0][1]) + std::fabs(light[0][2]);
-  if (!(norm > 1e-3f * level) || !(norm > 0)) return KeyLight{}.direction;
-  return {d[0] / norm, d[1] / norm, d[2] / norm};
+// The directions a key light is first tried from: a Fibonacci spiral over the sphere, kept where z ≤ 0.3, the
+// camera's side and a little behind the face (a key behind it lights the face's edge only, which the SH light
+// already makes).
+std::vector<std::array<float, 3>> key_candidates() {
+  constexpr int kSpiral = 64;
+  std::vector<std::array<float, 3>> out;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < kSpiral; ++i) {
+    const double z = 1.0 - (i + 0.5) * 2.0 / kSpiral, r = std::sqrt(1.0 - z * z), phi = golden * i;
+    if (z <= 0.3) out.push_back({float(r * std::cos(phi)), float(r * std::sin(phi)), float(z)});
+  }
+  return out;
 }
 
 // The plate at pyramid level l: 2×2 box averages, level by level (DESIGN.md §4: size ⌈W/2ˡ⌉ × ⌈H/2ˡ⌉, a
@@ -358,7 +360,7 @@ struct ActorSolver::Impl {
       std::vector<float> full_occluders, occluders;
       if (in.occluders) full_occluders = in.occluders(f.frame), occluders = occluders_at(full_occluders, p.level);
       s.samples = device.draw_samples(p.camera, policy.max_samples, in.occluders ? &occluders : nullptr);
-      device.set_key_visibility(s.samples, key_of(p, state, s.index));
+      if (policy.key_light) device.set_key_visibility(s.samples, key_of(p, state, s.index).direction);
       const PixelRegion wanted = device.sample_window(p.camera, 8);
       const PixelRegion& held = s.window_region;
       const int step = 1 << p.level;
@@ -783,6 +785,42 @@ struct ActorSolver::Impl {
     return report;
   }
 
+  // A key light's direction is not found by descent from an arbitrary start: its shadows pull only where they fall,
+  // and the unshadowed key is the SH light's band 1 again. So before the first stage that frees it, each of
+  // key_candidates() is tried with its own shadows from radiance 0 in one Gauss-Newton step of the light block on
+  // the keyframes at `level` (the light is linear in the SH and the radiance, so one step is their least-squares
+  // fit), and the candidate whose step ends at the lowest cost is kept with its light.
+  void choose_key(ActorState& state, int level) {
+    const auto start = Clock::now();
+    StageBlocks light;
+    light.light = true;
+    double best = kInf;
+    ActorState chosen = state;
+    for (const auto& direction : key_candidates()) {
+      ActorState trial = state;
+      trial.key.direction = direction;
+      trial.key.radiance = {0, 0, 0};
+      Problem p = make_problem(trial.keyframes, light, true, level, false);
+      const StageReport r = levenberg_marquardt(p, trial, 1, StageReport{});
+      if (r.levels.empty()) continue;
+      log::debug("solve: key light toward (", direction[0], ", ", direction[1], ", ", direction[2], "): cost ",
+                 r.levels.back().before, " -> ", r.levels.back().after, ", radiance (", trial.key.radiance[0], ", ",
+                 trial.key.radiance[1], ", ", trial.key.radiance[2], ")");
+      if (!trial.key.on()) continue;
+      if (r.levels.back().after < best) best = r.levels.back().after, chosen = trial;
+    }
+    if (!chosen.key.on()) {
+      log::info("solve: no key light direction lowers the cost; the key stays off (radiance 0)");
+      return;
+    }
+    state.light = chosen.light;
+    state.key = chosen.key;
+    log::info("solve: key light chosen among ", key_candidates().size(), " directions at level ", level, " in ",
+              ms_since(start) / 1000, " s: toward (", state.key.direction[0], ", ", state.key.direction[1], ", ",
+              state.key.direction[2], "), radiance (", state.key.radiance[0], ", ", state.key.radiance[1], ", ",
+              state.key.radiance[2], ")");
+  }
+
   // Sets frame `index`'s weights to `neighbour` unless its own weights cost less, each at the tracking's finest
   // pyramid level with its own samples (per 1000 residuals, so the two are comparable). Only the image terms
   // judge: the sparsity prior and the detector's bias would otherwise prefer whichever start has the smaller
@@ -974,7 +1012,7 @@ StageReport ActorSolver::solve_keyframes(ActorState& state, const SolveStage& st
   }
   const auto start = Clock::now();
   m.device.set_albedo(state.albedo);
-  if (m.policy.key_light && b.light && !state.key.on()) state.key.direction = key_direction_from(state.light);
+  if (m.policy.key_light && b.light && !state.key.on() && !stage.levels.empty()) m.choose_key(state, stage.levels.front());
   for (int level : stage.levels) {
     Problem p = m.make_problem(state.keyframes, stage.blocks, true, level, false);
     report = m.levenberg_marquardt(p, state, stage.iterations, report);
@@ -982,6 +1020,11 @@ StageReport ActorSolver::solve_keyframes(ActorState& state, const SolveStage& st
   report.seconds = ms_since(start) / 1000;
   log::info("solve: ", report.name, " (", stage.blocks.text(), ", ", state.keyframes.size(), " keyframes): cost at ",
             report.level_costs(), " in ", report.iterations, " iterations, ", report.seconds, " s");
+  if (m.policy.key_light && b.light) {
+    const KeyLight& k = state.key;
+    log::info("solve: ", report.name, ": key light toward (", k.direction[0], ", ", k.direction[1], ", ",
+              k.direction[2], "), radiance (", k.radiance[0], ", ", k.radiance[1], ", ", k.radiance[2], ")");
+  }
   return report;
 }
 

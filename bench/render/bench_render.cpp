@@ -164,7 +164,7 @@ int run(int argc, char** argv) {
     samples.add("raster_bin_" + size, t.bin_ms);
     samples.add("raster_tile_" + size, t.cover_ms);
     shader.shade(f.region, raster.triangle_buffer(), raster.barycentric_buffer(), triangles,
-                 evaluator.camera_positions(), normals.normals(), albedo, light, 1.0f);
+                 evaluator.camera_positions(), normals.normals(), albedo, light, KeyLight{}, nullptr, 1.0f);
     samples.add("shade_" + size, shader.last_kernel_ms());
     const double render_wall = wall.elapsed_ms();
     Stopwatch host;

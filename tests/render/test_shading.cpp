@@ -1,4 +1,5 @@
-// SH shading (DESIGN.md §5, docs/design.md §5): the kernel against its twin on a hand-made visibility buffer, the
+// SH shading (DESIGN.md §5, docs/design.md §5): the kernel against its twin on a hand-made visibility buffer, with
+// and without a key light, the key's term against a·K·max(0, n·d) by hand and gone in its shadow, the
 // constant environment with and without the specular lobe, the basis and its gradient against §5's formulas evaluated by hand, the irradiance/π folding
 // against a numeric integral over the sphere, and the basis gradient against finite differences (with a
 // negative control).
@@ -90,14 +91,37 @@ cl::Buffer upload(compute::Context& context, const std::vector<T>& values) {
   return buffer;
 }
 
+// No key: every pixel lit by the SH light alone.
+const KeyLight kNoKey{};
+
 ShadedImage shade_on_device(compute::Context& context, const Mesh& mesh, const VisibilityBuffer& visibility,
-                            const ShLight& light, float specular) {
+                            const ShLight& light, float specular, const KeyLight& key = kNoKey,
+                            const std::vector<float>& key_visibility = {}) {
   Shader shader(context);
+  const cl::Buffer key_buffer = key_visibility.empty() ? cl::Buffer() : upload(context, key_visibility);
   shader.shade(visibility.region, upload(context, visibility.triangle),
                upload(context, visibility.barycentrics), upload(context, mesh.triangles),
                upload(context, mesh.positions), upload(context, mesh.normals), upload(context, mesh.albedo), light,
-               specular);
+               key, key_visibility.empty() ? nullptr : &key_buffer, specular);
   return shader.read();
+}
+
+// A warm key from the upper left of the camera's side, toward which some of the fixture's normals face and some
+// do not.
+KeyLight side_key() {
+  KeyLight key;
+  key.direction = normalised_direction({-0.5f, -0.4f, -1.0f}, "the test key");
+  key.radiance = {0.9f, 0.8f, 0.6f};
+  return key;
+}
+
+// Per pixel of the region 0 or 1, about half each.
+std::vector<float> mixed_visibility(long pixels, unsigned seed) {
+  std::mt19937 random(seed);
+  std::bernoulli_distribution lit(0.5);
+  std::vector<float> v(pixels);
+  for (float& x : v) x = lit(random) ? 1.0f : 0.0f;
+  return v;
 }
 
 double max_abs_diff(const std::vector<float>& a, const std::vector<float>& b) {
@@ -116,12 +140,76 @@ TEST(Shading, KernelMatchesTheTwin) {
       const ShLight light = random_light(seed);
       const ShadedImage device = shade_on_device(context, mesh, visibility, light, specular);
       const ShadedImage twin =
-          shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, light, specular);
+          shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, light, kNoKey, {}, specular);
       EXPECT_EQ(device.region.x0, visibility.region.x0);
       EXPECT_EQ(device.region.y1, visibility.region.y1);
       EXPECT_LE(max_abs_diff(device.rgb, twin.rgb), kTwinTolerance) << "seed " << seed << " specular " << specular;
       EXPECT_EQ(device.mask, twin.mask) << "seed " << seed;
     }
+}
+
+TEST(Shading, KernelMatchesTheTwinWithAKeyAndMixedVisibility) {
+  compute::Context context;
+  const Mesh mesh;
+  const KeyLight key = side_key();
+  for (unsigned seed : {1u, 2u}) {
+    const VisibilityBuffer visibility = random_visibility(mesh, seed);
+    const std::vector<float> lit = mixed_visibility(visibility.region.pixel_count(), seed);
+    const ShLight light = random_light(seed);
+    const ShadedImage device = shade_on_device(context, mesh, visibility, light, 1.0f, key, lit);
+    const ShadedImage twin =
+        shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, light, key, lit, 1.0f);
+    EXPECT_LE(max_abs_diff(device.rgb, twin.rgb), kTwinTolerance) << "seed " << seed;
+    EXPECT_EQ(device.mask, twin.mask) << "seed " << seed;
+  }
+}
+
+// The key's term V·K·max(0, n·d), evaluated by hand at one pixel of the fixture: n the normalised interpolated
+// normal.
+double key_term_by_hand(const Mesh& mesh, const VisibilityBuffer& visibility, long p, const KeyLight& key, int c) {
+  const int t = visibility.triangle[p];
+  const double b1 = visibility.barycentrics[2 * p], b2 = visibility.barycentrics[2 * p + 1];
+  const double w[3] = {1.0 - b1 - b2, b1, b2};
+  double n[3] = {0, 0, 0}, albedo = 0;
+  for (int k = 0; k < 3; ++k) {
+    const int v = mesh.triangles[3 * t + k];
+    for (int j = 0; j < 3; ++j) n[j] += w[k] * mesh.normals[3 * v + j];
+    albedo += w[k] * mesh.albedo[3 * v + c];
+  }
+  const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  const double cosine = (n[0] * key.direction[0] + n[1] * key.direction[1] + n[2] * key.direction[2]) / length;
+  return albedo * key.radiance[c] * std::max(0.0, cosine);
+}
+
+TEST(Shading, APixelFacingTheKeyGainsAlbedoTimesRadianceTimesCosine) {
+  compute::Context context;
+  const Mesh mesh;
+  const VisibilityBuffer visibility = random_visibility(mesh, 10);
+  const ShLight light = random_light(10);
+  const KeyLight key = side_key();
+  const std::vector<float> lit(visibility.region.pixel_count(), 1.0f);
+  const ShadedImage with_key = shade_on_device(context, mesh, visibility, light, 1.0f, key, lit);
+  const ShadedImage without = shade_on_device(context, mesh, visibility, light, 1.0f);
+  int facing = 0;
+  for (long p = 0; p < visibility.region.pixel_count(); ++p) {
+    if (visibility.triangle[p] < 0) continue;
+    facing += key_term_by_hand(mesh, visibility, p, key, 0) > 0.01;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(with_key.rgb[3 * p + c] - without.rgb[3 * p + c], key_term_by_hand(mesh, visibility, p, key, c), 1e-5)
+          << "pixel " << p << " channel " << c;
+  }
+  EXPECT_GT(facing, 10) << "the fixture should have pixels facing the key";
+}
+
+TEST(Shading, APixelInTheKeysShadowShadesAsWithoutTheKey) {
+  compute::Context context;
+  const Mesh mesh;
+  const VisibilityBuffer visibility = random_visibility(mesh, 11);
+  const ShLight light = random_light(11);
+  const std::vector<float> shadowed(visibility.region.pixel_count(), 0.0f);
+  const ShadedImage in_shadow = shade_on_device(context, mesh, visibility, light, 1.0f, side_key(), shadowed);
+  const ShadedImage without = shade_on_device(context, mesh, visibility, light, 1.0f);
+  EXPECT_EQ(in_shadow.rgb, without.rgb);
 }
 
 // Negative control for the comparison above: one light coefficient off by 1e-3 is visible.
@@ -133,7 +221,8 @@ TEST(Shading, TwinComparisonCatchesAWrongLightCoefficient) {
   ShLight wrong = light;
   wrong[6][1] += 1e-3f;
   const ShadedImage device = shade_on_device(context, mesh, visibility, light, 1.0f);
-  const ShadedImage twin = shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, wrong, 1.0f);
+  const ShadedImage twin =
+      shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, wrong, kNoKey, {}, 1.0f);
   EXPECT_GT(max_abs_diff(device.rgb, twin.rgb), kTwinTolerance);
 }
 
@@ -394,9 +483,23 @@ TEST(Shading, TwinRejectsATriangleIdBeyondTheList) {
   VisibilityBuffer visibility = random_visibility(mesh, 8);
   visibility.triangle[3] = mesh.triangle_count();
   const Error error = test::capture_error(
-      [&] { shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, random_light(8), 1.0f); });
+      [&] { shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, random_light(8), kNoKey, {}, 1.0f); });
   EXPECT_EQ(error.kind(), ErrorKind::kValidation);
   EXPECT_EQ(error.kernel_name(), "shade");
+}
+
+// A key without its visibility would light its own shadows: both the kernel and the twin refuse it.
+TEST(Shading, AnOnKeyWithoutItsVisibilityIsAUsageError) {
+  compute::Context context;
+  const Mesh mesh;
+  const VisibilityBuffer visibility = random_visibility(mesh, 12);
+  const Error device = test::capture_error([&] { shade_on_device(context, mesh, visibility, random_light(12), 1.0f, side_key()); });
+  EXPECT_EQ(device.kind(), ErrorKind::kUsage);
+  EXPECT_EQ(device.kernel_name(), "shade");
+  const Error twin = test::capture_error([&] {
+    shade_twin(visibility, mesh.triangles, mesh.positions, mesh.normals, mesh.albedo, random_light(12), side_key(), {}, 1.0f);
+  });
+  EXPECT_EQ(twin.kind(), ErrorKind::kUsage);
 }
 
 TEST(Shading, KernelRejectsBuffersSmallerThanTheRegion) {
@@ -409,7 +512,7 @@ TEST(Shading, KernelRejectsBuffersSmallerThanTheRegion) {
   const Error error = test::capture_error([&] {
     shader.shade(larger, upload(context, visibility.triangle), upload(context, visibility.barycentrics),
                  upload(context, mesh.triangles), upload(context, mesh.positions), upload(context, mesh.normals),
-                 upload(context, mesh.albedo), random_light(9), 1.0f);
+                 upload(context, mesh.albedo), random_light(9), kNoKey, nullptr, 1.0f);
   });
   EXPECT_EQ(error.kind(), ErrorKind::kUsage);
   EXPECT_EQ(error.kernel_name(), "shade");

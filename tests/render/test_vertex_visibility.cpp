@@ -1,9 +1,11 @@
 // Vertex visibility by ray casting (DESIGN.md §5) on hand-made camera-space scenes: occluders in front hide
 // a point, occluders behind or not listed do not, a vertex's own triangles never hide it, the refit follows
-// moved positions; the back-face test; the opaque triangles of a rig's regions.
+// moved positions; the key light's cast shadows from the same BVH; the back-face test; the opaque triangles of a
+// rig's regions.
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "facelab/error.h"
@@ -126,6 +128,66 @@ TEST(VertexVisibility, OccluderIdOutOfRangeIsAUsageError) {
     VertexVisibility(scene.triangles, Scene::kVertexCount, {0, 2});
   });
   EXPECT_EQ(error.kind(), ErrorKind::kUsage);
+}
+
+// Camera space: a ground quad (vertices 0–3, triangles 0 and 1) in the plane z = 10 facing the camera, spanning
+// x, y ∈ [−10, 10], and a small occluding quad (vertices 4–7, triangles 2 and 3) at z = 8 over x, y ∈ [−1, 1].
+// Points on the ground lie on triangle 0 (corners 0, 1, 2: where y < x).
+struct ShadowScene {
+  std::vector<std::int32_t> triangles{0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
+  static constexpr int kVertexCount = 8;
+  std::vector<float> positions = flatten({{-10, -10, 10}, {10, -10, 10}, {10, 10, 10}, {-10, 10, 10},
+                                          {-1, -1, 8},    {1, -1, 8},    {1, 1, 8},    {-1, 1, 8}});
+  std::vector<std::int32_t> ground_corners{0, 1, 2};
+};
+
+float key_visibility_at(const ShadowScene& scene, const std::array<float, 3>& point,
+                        const std::array<float, 3>& direction) {
+  VertexVisibility visibility(scene.triangles, ShadowScene::kVertexCount, {0, 1, 2, 3});
+  visibility.update(scene.positions);
+  return visibility.key_visibility({point[0], point[1], point[2]}, scene.ground_corners, direction).at(0);
+}
+
+// The key toward the camera (−z): the quad stands between it and the point.
+TEST(KeyVisibility, APointUnderAnOccluderTowardTheKeyIsShadowed) {
+  EXPECT_EQ(key_visibility_at(ShadowScene{}, {0.2f, 0.1f, 10.0f}, {0.0f, 0.0f, -1.0f}), 0.0f);
+}
+
+TEST(KeyVisibility, APointBesideTheOccluderIsLit) {
+  EXPECT_EQ(key_visibility_at(ShadowScene{}, {5.0f, 2.0f, 10.0f}, {0.0f, 0.0f, -1.0f}), 1.0f);
+}
+
+// A key from the side moves the shadow: the point beside the quad is under it along (−1.5, 0, −1).
+TEST(KeyVisibility, AKeyFromTheSideShadowsAPointBesideTheOccluder) {
+  const float length = std::sqrt(1.5f * 1.5f + 1.0f);
+  EXPECT_EQ(key_visibility_at(ShadowScene{}, {3.0f, 0.0f, 10.0f}, {-1.5f / length, 0.0f, -1.0f / length}), 0.0f);
+}
+
+// A point on a tilted plane, its key grazing the plane at 1e-3 rad: the ray starts on the point's triangle and
+// runs along its neighbours, which float error would otherwise hit.
+TEST(KeyVisibility, APointOnAPlaneIsNotShadowedByItsOwnTrianglesAtAGrazingKey) {
+  // The plane through (0, 0, 10) with unit normal n (toward the camera) and in-plane unit vectors u, v; a fan of
+  // four triangles around vertex 0.
+  const std::array<double, 3> n0{0.3, -0.2, -1.0};
+  const double nl = std::sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
+  const std::array<double, 3> n{n0[0] / nl, n0[1] / nl, n0[2] / nl};
+  const double ul = std::sqrt(n[2] * n[2] + n[0] * n[0]);
+  const std::array<double, 3> u{n[2] / ul, 0.0, -n[0] / ul};  // n × (0, 1, 0), normalised
+  const std::array<double, 3> v{n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+  auto at = [&](double a, double b) {
+    return std::array<float, 3>{float(a * u[0] + b * v[0]), float(a * u[1] + b * v[1]), float(10 + a * u[2] + b * v[2])};
+  };
+  const std::vector<float> positions = flatten({at(0, 0), at(5, 0), at(0, 5), at(-5, 0), at(0, -5)});
+  const std::vector<std::int32_t> triangles{0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1};
+  VertexVisibility visibility(triangles, 5, {0, 1, 2, 3});
+  visibility.update(positions);
+  // A point inside triangle 0, the key grazing across the fan toward −u (over triangles 1 and 2).
+  const std::array<float, 3> point = at(0.7, 0.9);
+  const double tilt = 1e-3;
+  const std::array<float, 3> key{float(-u[0] * std::cos(tilt) + n[0] * std::sin(tilt)),
+                                 float(-u[1] * std::cos(tilt) + n[1] * std::sin(tilt)),
+                                 float(-u[2] * std::cos(tilt) + n[2] * std::sin(tilt))};
+  EXPECT_EQ(visibility.key_visibility({point[0], point[1], point[2]}, {0, 1, 2}, key), std::vector<float>{1.0f});
 }
 
 TEST(VisibleByNormal, SeesVerticesWhoseNormalFacesTheCamera) {

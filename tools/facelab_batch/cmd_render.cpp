@@ -24,7 +24,7 @@ over the plates of SHOT, per frame:
                                 index + 1), mask.Y, residual.R/G/B (plate - render); display window the
                                 plate, data window the rendered region
 Frames the solution has no ok pose for are skipped. A solution without albedo renders grey; one without
-light gets a frontal key light.
+light gets a frontal key light. A key light in the solution (the frame's, else the actor's) casts its shadows.
 
 options:
   --solution FILE    the solution to render

@@ -20,7 +20,7 @@ Renders a synthetic performance of RIG with FaceLab's own renderer and writes a 
                               unknown, hint box from frame 1)
   DIR/plates/plate.####.exr   float32 linear RGB plates with sensor noise, frames numbered from 1
   DIR/gt.json                 facelab.solution/1 ground truth: per frame pose and weights; the actor's
-                              identity, light and albedo
+                              identity, light (and key light with --key-shadows) and albedo
   DIR/actor1.albedo.exr       the per-vertex albedo (docs/formats.md), one per actor
   DIR/clean/plate.####.exr    the plates before noise (with --keep-clean)
 
@@ -51,6 +51,9 @@ options:
   --actors N             actors in the shot (default 1; at most 8), named actor1, actor2, ...
   --cross                the actors swap sides over the shot
   --keep-clean           also write the plates before noise
+  --key-shadows          render the key light as a directional key with its cast shadows (nose, brows)
+                         rather than folded into the SH light, which keeps the fill and ambient; the key
+                         goes into gt.json (default off: the key folded in, no cast shadows)
 )";
 
 std::array<int, 2> parse_size(const std::string& text) {
@@ -66,7 +69,7 @@ std::array<int, 2> parse_size(const std::string& text) {
 int run_synth(const std::vector<std::string>& args, const GlobalOptions& global) {
   const Arguments a(args, {"rig", "out", "frames", "seed", "yaw", "yaw-range", "size", "fov", "noise",
                      "specular", "identity-modes", "actors"},
-                    {"keep-clean", "cross", "help"});
+                    {"keep-clean", "cross", "key-shadows", "help"});
   if (a.flag("help")) {
     std::cout << kHelp;
     return kExitOk;
@@ -96,6 +99,7 @@ int run_synth(const std::vector<std::string>& args, const GlobalOptions& global)
   options.keep_clean = a.flag("keep-clean");
   options.actors = a.int_or("actors", 1);
   options.cross = a.flag("cross");
+  options.key_shadows = a.flag("key-shadows");
 
   compute::Context context(global.device);
   const SynthResult result = synthesise_shot(context, options);

@@ -38,7 +38,8 @@ struct ReviewSummary {
 // (the edges of the triangles the visibility buffer shows), both with the rig's ibug68 landmarks (filled
 // where the camera sees them, hollow where the head hides them), and <actor>.####.exr (write_review_exr).
 // Each actor renders with its solution's rig (resolved against `solution_file`), identity, albedo (grey 0.5
-// when it has none) and per-frame or shared light (review_light() when it has none). Errors: a frame range
+// when it has none), per-frame or shared light (review_light() when it has none) and per-frame or shared key
+// light with its cast shadows (none when it has neither). Errors: a frame range
 // outside the shot or an expression the rig lacks is Error(kUsage / kValidation) naming the file and key.
 ReviewSummary render_review(compute::Context& context, const Shot& shot, const Solution& solution,
                             const std::filesystem::path& solution_file, const ReviewOptions& options);

@@ -1,6 +1,7 @@
 // One rig rendered with the image model of DESIGN.md §5 on the device (rig evaluation → normals →
-// rasterisation of the opaque triangles over the rig's region of the plate → SH shading): the pipeline that
-// synthetic shots and review renders share. Also the per-vertex albedo file of solutions (docs/formats.md).
+// rasterisation of the opaque triangles over the rig's region of the plate → the key light's cast shadows by
+// Embree rays from each covered pixel's surface point → SH and key shading): the pipeline that synthetic shots and
+// review renders share. Also the per-vertex albedo file of solutions (docs/formats.md).
 #pragma once
 
 #include <cstdint>
@@ -10,10 +11,12 @@
 
 #include "facelab/camera.h"
 #include "facelab/compute.h"
+#include "facelab/key_light.h"
 #include "facelab/plates.h"
 #include "facelab/rig.h"
 #include "facelab/rig_eval.h"
 #include "facelab/shading.h"
+#include "facelab/vertex_visibility.h"
 #include "facelab/visibility_buffer.h"
 
 namespace facelab {
@@ -28,9 +31,12 @@ class RigRenderer {
 
   // Evaluates, rasterises and shades one frame, waiting for the device; the region is the bounding box of
   // the rendered vertices' projections (grown by one pixel, clipped to the plate), empty when the rig is
-  // off the plate. specular: the actor's scale of the image model's specular lobe (facelab/shading.h).
+  // off the plate. specular: the actor's scale of the image model's specular lobe (facelab/shading.h). key: the key
+  // light (default: none). While it is on, each covered pixel's surface point (interpolated as the shading
+  // interpolates it) casts a ray toward it on the deformed opaque mesh, so that the head shadows itself (the nose
+  // on the cheek); off, no ray is cast and every pixel is lit.
   void render(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera, const ShLight& light,
-              float specular);
+              float specular, const KeyLight& key = KeyLight{});
 
   // Host copies of the last render: every rig vertex evaluated; the visibility buffer and the shading over
   // the same region (visibility().region == shaded().region).
@@ -38,15 +44,24 @@ class RigRenderer {
   const VisibilityBuffer& visibility() const { return visibility_; }
   const ShadedImage& shaded() const { return shaded_; }
   const std::vector<std::int32_t>& triangle_ids() const { return triangle_ids_; }
+  // The last render's visibility toward its key per pixel of the region (1 lit, 0 in a cast shadow; 1 where no
+  // triangle covers the pixel); empty when the key was off.
+  const std::vector<float>& key_visibility() const { return key_visibility_; }
 
  private:
   struct Device;
+  // The pixel's camera-space point and its triangle's corners, for the key's rays.
+  void compute_key_visibility(const KeyLight& key);
+
+  std::vector<std::int32_t> triangles_;     // the rig's, 3 vertex ids per triangle
   std::vector<std::int32_t> triangle_ids_;
   std::vector<int> rendered_vertices_;  // the vertices of triangle_ids_, for the region
   std::unique_ptr<Device> device_;
+  VertexVisibility key_occluders_;  // the opaque triangles, refit to each render's positions
   RigEvaluation evaluation_;
   VisibilityBuffer visibility_;
   ShadedImage shaded_;
+  std::vector<float> key_visibility_;
 };
 
 // Replaces the pixels of `plate` that `shaded` covers (mask 1) by the shaded colour: the hard-edged

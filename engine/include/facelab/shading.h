@@ -1,8 +1,10 @@
 // The image model of the photometric term (DESIGN.md §5, docs/design.md §5): linear RGB
-// c = a ⊙ Σ_k L_k Y_k(n) + s · F(n·v) · Σ_k L_k Ŷ_k(r), a the interpolated per-vertex albedo, n the normalised
-// interpolated camera-space normal, L 9 × RGB SH light, and a white specular lobe: the light's radiance along the
-// mirrored view r, weighted by skin's Fresnel F and the actor's scale s (1 skin's, 0 Lambertian).
-// The basis is defined once in kernels/shared/sh.h for kernels, twins and the solver's derivatives.
+// c = a ⊙ (Σ_k L_k Y_k(n) + V · K · max(0, n·d)) + s · F(n·v) · Σ_k L_k Ŷ_k(r), a the interpolated per-vertex
+// albedo, n the normalised interpolated camera-space normal, L 9 × RGB SH light, a key light (facelab/key_light.h:
+// direction d, radiance K) seen with the pixel's visibility V toward it (0 in its cast shadow), and a white
+// specular lobe: the SH light's radiance along the mirrored view r, weighted by skin's Fresnel F and the actor's
+// scale s (1 skin's, 0 Lambertian). The model is written once in kernels/shared/shading.h for kernels, twins and
+// the solver's derivatives.
 #pragma once
 
 #include <array>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "facelab/compute.h"
+#include "facelab/key_light.h"
 #include "facelab/visibility_buffer.h"
 
 namespace facelab {
@@ -37,10 +40,15 @@ class Shader {
   // pixel_triangles one int per pixel, −1 where empty; pixel_barycentrics (b1, b2) per pixel), e.g. a
   // Rasteriser's triangle_buffer() and barycentric_buffer(). triangles: 3 vertex ids per triangle id, as
   // given to the rasteriser; positions and normals (camera space) and albedo: 3 floats per vertex; specular: the
-  // actor's scale of the specular lobe. Waits for the kernel.
+  // actor's scale of the specular lobe. key: the key light; key_visibility: one float per pixel of the region, the
+  // pixel's visibility toward the key (1 lit, 0 in its cast shadow), which only a ray cast can say and the kernel
+  // cannot, so it comes from the host (e.g. VertexVisibility::key_visibility, as RigRenderer does). It may be null
+  // while the key is off (the pixels are then lit, which changes nothing); with the key on it is needed (else
+  // Error(kUsage)), so that a forgotten shadow is not silently lit. Waits for the kernel.
   void shade(const PixelRegion& region, const cl::Buffer& pixel_triangles, const cl::Buffer& pixel_barycentrics,
              const cl::Buffer& triangles, const cl::Buffer& positions, const cl::Buffer& normals,
-             const cl::Buffer& albedo, const ShLight& light, float specular);
+             const cl::Buffer& albedo, const ShLight& light, const KeyLight& key,
+             const cl::Buffer* key_visibility, float specular);
 
   // Device buffers of the last call: rgb 3 floats per pixel, mask 1 float per pixel (possibly longer than
   // the region).
@@ -54,14 +62,17 @@ class Shader {
   compute::Context& context_;
   PixelRegion region_;
   long capacity_ = 0;  // pixels the rgb and mask buffers hold
-  cl::Buffer rgb_, mask_, light_;
+  cl::Buffer rgb_, mask_, light_, key_;
   cl::Kernel kernel_;
   double last_kernel_ms_ = 0;
 };
 
-// The twin: the kernel's arithmetic (shared/shading.h) on host copies.
+// The twin: the kernel's arithmetic (shared/shading.h) on host copies. key_visibility: one float per pixel of the
+// visibility buffer's region, as the kernel's; empty means lit everywhere, allowed only while the key is off (else
+// Error(kUsage), as the kernel's null buffer); another length is Error(kValidation).
 ShadedImage shade_twin(const VisibilityBuffer& visibility, const std::vector<std::int32_t>& triangles,
                        const std::vector<float>& positions, const std::vector<float>& normals,
-                       const std::vector<float>& albedo, const ShLight& light, float specular);
+                       const std::vector<float>& albedo, const ShLight& light, const KeyLight& key,
+                       const std::vector<float>& key_visibility, float specular);
 
 }  // namespace facelab

@@ -1,4 +1,4 @@
-// The solve result, format facelab.solution/1 (DESIGN.md §8): per actor its identity, albedo, light and
+// The solve result, format facelab.solution/1 (DESIGN.md §8): per actor its identity, albedo, light, key light and
 // per-frame pose, weights and status. Also the format of ground truth (gt.json). Written atomically.
 #pragma once
 
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "facelab/camera.h"
+#include "facelab/key_light.h"
 
 namespace facelab {
 
@@ -25,6 +26,7 @@ struct SolvedFrame {
   std::optional<Pose> pose;               // null when not ok
   std::vector<double> weights;            // empty when not ok; expression order of the actor
   std::optional<Light> light;             // per-frame light, when solved per frame
+  std::optional<KeyLight> key;            // per-frame key light (docs/formats.md), when solved per frame
   std::optional<double> cost;
   std::optional<double> landmark_error_px;
 };
@@ -37,6 +39,7 @@ struct SolvedActor {
   std::vector<double> identity;           // may be shorter than the rig's modes: the rest are 0
   std::string albedo;                     // file name of the albedo EXR, relative; may be empty
   std::optional<Light> light;             // shared light, when solved per shot
+  std::optional<KeyLight> key;            // shared key light, when solved per shot; absent: no key
   double specular = 1.0;                  // the specular lobe's scale the solve shaded with (ActorSpec::specular)
   std::vector<SolvedFrame> frames;
 
@@ -53,7 +56,9 @@ struct Solution {
 };
 
 // Errors name the file and key: an ok frame without a pose, weights whose count differs from
-// `expressions`, a light that is not 9 × 3, duplicate frames, an unknown status.
+// `expressions`, a light that is not 9 × 3, a key whose direction or radiance is not 3 numbers, whose
+// direction is zero or whose radiance is negative (a direction not of unit length is normalised), duplicate
+// frames, an unknown status.
 Solution read_solution(const std::filesystem::path& path);
 // Writes with 17 significant digits (round trip) through a temp file + rename.
 void write_solution(const std::filesystem::path& path, const Solution& solution);

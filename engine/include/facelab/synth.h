@@ -11,6 +11,7 @@
 
 #include "facelab/camera.h"
 #include "facelab/compute.h"
+#include "facelab/key_light.h"
 #include "facelab/plates.h"
 #include "facelab/rig.h"
 #include "facelab/shading.h"
@@ -40,6 +41,10 @@ struct SynthOptions {
                                  // into the shot, so that the solve's model is the plates' exactly
   int identity_modes = -1;       // identity modes drawn N(0, stddev): -1 all the rig's, 0 none (the neutral)
   bool keep_clean = false;       // also write the plates before noise as clean/plate.%04d.exr
+  // Render the key of key_fill_light as a KeyLight with its cast shadows (the nose's, the brows') rather than
+  // folded into the SH light, which keeps the fill and ambient (key_and_fill_light); the key is written into
+  // gt.json beside the light. Off by default, so that shots without it stay as they were, bit for bit.
+  bool key_shadows = false;
 };
 
 // What synthesise_shot wrote.
@@ -54,8 +59,8 @@ struct SynthResult {
 // Renders and writes the shot: DIR/plates/plate.%04d.exr (frames from 1, float32 linear RGB), DIR/shot.json
 // (plates linear; the camera from fov_y_deg; the actors, identity "unknown", each with a hint box around
 // its projected iBUG-68 landmarks of frame 1), DIR/gt.json (per actor and frame pose, weights, status ok
-// (also where another actor hides it); the actor's identity, the shared light and its albedo
-// DIR/<actor>.albedo.exr). Each actor is rendered on its own and composited nearest first per pixel by
+// (also where another actor hides it); the actor's identity, the shared light, the key light with key_shadows,
+// and its albedo DIR/<actor>.albedo.exr). Each actor is rendered on its own and composited nearest first per pixel by
 // its visibility buffer's depth. Logs one line per frame. Errors: a bad option is Error(kUsage); the rig's
 // and files' errors propagate.
 SynthResult synthesise_shot(compute::Context& context, const SynthOptions& options);
@@ -75,6 +80,15 @@ ShLight directional_light(const std::array<float, 3>& towards, float strength, c
 // A key light from above one side of the camera, a dimmer cooler fill from the other side and an ambient
 // term, as the SH light of shading.h (irradiance/π folded in).
 ShLight key_fill_light(std::uint64_t seed);
+
+// The same lights with the key apart, so that it can cast shadows: the key as a KeyLight whose unshadowed light
+// is the folded key's up to its band-2 truncation (the SH bands 0–2 of the two are equal), and the SH light of
+// the fill and ambient alone.
+struct KeyAndFillLight {
+  KeyLight key;
+  ShLight fill;
+};
+KeyAndFillLight key_and_fill_light(std::uint64_t seed);
 
 // The smooth vertical gradient synthetic plates are composited over (the same for every frame and seed).
 Image synthetic_background(int width, int height);

@@ -47,6 +47,14 @@ json::Value write_light(const std::optional<Light>& light, const std::string& fi
   return out;
 }
 
+json::Value write_key(const std::optional<KeyLight>& key, const std::string& file, const std::string& key_path) {
+  if (!key) return nullptr;
+  const auto vector = [&](const std::array<float, 3>& v, const std::string& name) {
+    return write_vector({v[0], v[1], v[2]}, file, key_path + "." + name);
+  };
+  return {{"direction", vector(key->direction, "direction")}, {"radiance", vector(key->radiance, "radiance")}};
+}
+
 json::Value write_optional(const std::optional<double>& value, const std::string& file, const std::string& key) {
   if (!value) return nullptr;
   return finite(*value, file, key);
@@ -76,6 +84,7 @@ json::Value write_frame(const SolvedFrame& f, std::size_t expression_count, cons
     out["weights"] = nullptr;
   }
   out["light"] = write_light(f.light, file, key + ".light");
+  out["key"] = write_key(f.key, file, key + ".key");
   out["cost"] = write_optional(f.cost, file, key + ".cost");
   out["landmark_error_px"] = write_optional(f.landmark_error_px, file, key + ".landmark_error_px");
   return out;
@@ -100,6 +109,36 @@ std::optional<Light> read_light(const json::Object& o, const std::string& key) {
       light[k][c] = rows[k][c].get<double>();
     }
   }
+  return light;
+}
+
+std::array<float, 3> read_triple(const json::Object& o, const std::string& key) {
+  const json::Value& v = o.raw(key);
+  if (!v.is_array() || v.size() != 3) throw o.error(key, "expected 3 numbers");
+  std::array<float, 3> out{};
+  for (std::size_t c = 0; c < 3; ++c) {
+    if (!v[c].is_number()) throw o.error(key + "[" + std::to_string(c) + "]", "expected a number");
+    out[c] = static_cast<float>(v[c].get<double>());
+  }
+  return out;
+}
+
+// The key light {direction, radiance} (docs/formats.md); absent or null: no key.
+std::optional<KeyLight> read_key(const json::Object& o, const std::string& key) {
+  if (!o.has(key)) return std::nullopt;
+  const json::Object k = o.object(key);
+  k.warn_unknown({"direction", "radiance"});
+  KeyLight light;
+  const std::array<float, 3> direction = read_triple(k, "direction");
+  try {
+    light.direction = normalised_direction(direction, "the key's direction");
+  } catch (Error& e) {
+    throw std::move(e.file(k.file()).key(k.key_path("direction")));
+  }
+  light.radiance = read_triple(k, "radiance");
+  for (int c = 0; c < 3; ++c)
+    if (!(light.radiance[c] >= 0.0f))
+      throw k.error("radiance[" + std::to_string(c) + "]", "the key's radiance must not be negative");
   return light;
 }
 
@@ -128,7 +167,7 @@ Pose read_pose(const json::Object& frame) {
 }
 
 SolvedFrame read_frame(const json::Object& o, std::size_t expression_count) {
-  o.warn_unknown({"frame", "status", "reason", "pose", "weights", "light", "cost", "landmark_error_px"});
+  o.warn_unknown({"frame", "status", "reason", "pose", "weights", "light", "key", "cost", "landmark_error_px"});
   SolvedFrame f;
   f.frame = o.get<int>("frame");
   try {
@@ -150,13 +189,15 @@ SolvedFrame read_frame(const json::Object& o, std::size_t expression_count) {
     if (o.has("weights")) throw o.error("weights", "must be null for a frame that is not ok");
   }
   f.light = read_light(o, "light");
+  f.key = read_key(o, "key");
   f.cost = o.get_optional<double>("cost");
   f.landmark_error_px = o.get_optional<double>("landmark_error_px");
   return f;
 }
 
 SolvedActor read_actor(const json::Object& o) {
-  o.warn_unknown({"name", "rig", "rig_hash", "expressions", "identity", "albedo", "light", "specular", "frames"});
+  o.warn_unknown(
+      {"name", "rig", "rig_hash", "expressions", "identity", "albedo", "light", "key", "specular", "frames"});
   SolvedActor a;
   a.name = o.get<std::string>("name");
   a.rig = o.get<std::string>("rig");
@@ -165,6 +206,7 @@ SolvedActor read_actor(const json::Object& o) {
   a.identity = o.get_or<std::vector<double>>("identity", {});
   a.albedo = o.get_or<std::string>("albedo", "");
   a.light = read_light(o, "light");
+  a.key = read_key(o, "key");
   a.specular = o.get_or<double>("specular", 1.0);
   if (!(a.specular >= 0)) throw o.error("specular", "the specular lobe's scale must not be negative");
   std::set<int> seen;
@@ -281,6 +323,7 @@ void write_solution(const fs::path& path, const Solution& s) {
                       {"identity", write_vector(a.identity, file, key + ".identity")},
                       {"albedo", a.albedo.empty() ? json::Value(nullptr) : json::Value(a.albedo)},
                       {"light", write_light(a.light, file, key + ".light")},
+                      {"key", write_key(a.key, file, key + ".key")},
                       {"specular", a.specular},
                       {"frames", frames}});
   }

@@ -227,8 +227,10 @@ ReviewSummary render_review(compute::Context& context, const Shot& shot, const S
         coefficients.expressions[actor.expression_slot[i]] = static_cast<float>(f->weights[i]);
       coefficients.identity.assign(solved.identity.begin(), solved.identity.end());
       const ShLight light = f->light ? to_sh_light(*f->light) : solved.light ? to_sh_light(*solved.light) : review_light();
+      // As the light: the frame's key, else the actor's, else none (a solution of an SH light alone).
+      const KeyLight key = f->key ? *f->key : solved.key.value_or(KeyLight{});
       RigRenderer& renderer = *actor.renderer;
-      renderer.render(coefficients, *f->pose, camera, light, static_cast<float>(solved.specular));
+      renderer.render(coefficients, *f->pose, camera, light, static_cast<float>(solved.specular), key);
       const RigEvaluation& evaluation = renderer.evaluation();
       const ShadedImage& shaded = renderer.shaded();
       const PixelRegion& region = shaded.region;

@@ -6,8 +6,8 @@
 
 #include "facelab/error.h"
 #include "facelab/normals.h"
-#include "facelab/vertex_visibility.h"
 #include "image_encoding.h"
+#include "shared/shading.h"
 
 namespace facelab {
 namespace fs = std::filesystem;
@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 struct RigRenderer::Device {
   Device(compute::Context& context, const Rig& rig, int identity_modes, const std::vector<std::int32_t>& ids,
          const std::vector<float>& albedo_values)
-      : evaluator(context, rig, identity_modes),
+      : context(context),
+        evaluator(context, rig, identity_modes),
         normals(context, rig.triangles, rig.vertex_count, build_vertex_triangles(rig.triangles, rig.vertex_count, ids)),
         rasteriser(context),
         shader(context),
@@ -23,16 +24,21 @@ struct RigRenderer::Device {
         triangle_ids(compute::upload(context, ids, "the rendered triangle ids")),
         albedo(compute::upload(context, albedo_values, "the per-vertex albedo")) {}
 
+  compute::Context& context;
   RigEvaluator evaluator;
   NormalsKernel normals;
   Rasteriser rasteriser;
   Shader shader;
   cl::Buffer triangles, triangle_ids, albedo;
+  cl::Buffer key_visibility;  // one float per pixel of the region
+  std::size_t key_visibility_capacity = 0;
 };
 
 RigRenderer::RigRenderer(compute::Context& context, const Rig& rig, int identity_modes,
                          const std::vector<float>& albedo)
-    : triangle_ids_(opaque_triangles(rig)) {
+    : triangles_(rig.triangles),
+      triangle_ids_(opaque_triangles(rig)),
+      key_occluders_(rig.triangles, rig.vertex_count, triangle_ids_) {
   if (albedo.size() != static_cast<std::size_t>(rig.vertex_count) * 3)
     throw Error(ErrorKind::kUsage, "the albedo holds " + std::to_string(albedo.size()) + " values; the rig's " +
                                        std::to_string(rig.vertex_count) + " vertices need 3 each")
@@ -48,10 +54,11 @@ RigRenderer::RigRenderer(compute::Context& context, const Rig& rig, int identity
 RigRenderer::~RigRenderer() = default;
 
 void RigRenderer::render(const RigCoefficients& coefficients, const Pose& pose, const Intrinsics& camera,
-                         const ShLight& light, float specular) {
+                         const ShLight& light, float specular, const KeyLight& key) {
   Device& d = *device_;
   d.evaluator.evaluate(coefficients, pose, camera);
   evaluation_ = d.evaluator.read();
+  key_visibility_.clear();
   const PixelRegion region = bounding_region(evaluation_.pixels, rendered_vertices_, camera.width, camera.height);
   if (region.pixel_count() <= 0) {
     visibility_ = VisibilityBuffer{};
@@ -63,10 +70,41 @@ void RigRenderer::render(const RigCoefficients& coefficients, const Pose& pose, 
   d.normals.compute(d.evaluator.camera_positions());
   d.rasteriser.rasterise(d.evaluator.camera_positions(), d.triangles, d.triangle_ids,
                          static_cast<int>(triangle_ids_.size()), camera, region);
-  d.shader.shade(region, d.rasteriser.triangle_buffer(), d.rasteriser.barycentric_buffer(), d.triangles,
-                 d.evaluator.camera_positions(), d.normals.normals(), d.albedo, light, specular);
   visibility_ = d.rasteriser.read();
+  const cl::Buffer* key_visibility = nullptr;
+  if (key.on()) {
+    compute_key_visibility(key);
+    compute::write(d.context, d.key_visibility, d.key_visibility_capacity, key_visibility_, "the key visibility",
+                   "shade");
+    key_visibility = &d.key_visibility;
+  }
+  d.shader.shade(region, d.rasteriser.triangle_buffer(), d.rasteriser.barycentric_buffer(), d.triangles,
+                 d.evaluator.camera_positions(), d.normals.normals(), d.albedo, light, key, key_visibility, specular);
   shaded_ = d.shader.read();
+}
+
+void RigRenderer::compute_key_visibility(const KeyLight& key) {
+  // The ray starts where the kernel shades: the same barycentric weights and interpolation (shared/shading.h)
+  // on the same float positions, so that the shadow's edge is the shading's.
+  std::vector<float> points;
+  std::vector<std::int32_t> corners;
+  std::vector<long> covered;
+  const long pixels = visibility_.region.pixel_count();
+  for (long p = 0; p < pixels; ++p) {
+    const std::int32_t t = visibility_.triangle[p];
+    if (t < 0) continue;
+    const int vertices[3] = {triangles_[3 * t], triangles_[3 * t + 1], triangles_[3 * t + 2]};
+    float w[3], x[3];
+    fl_barycentric_weights(visibility_.barycentrics[2 * p], visibility_.barycentrics[2 * p + 1], w);
+    fl_interpolate3(evaluation_.camera_positions.data(), vertices, w, x);
+    points.insert(points.end(), x, x + 3);
+    corners.insert(corners.end(), vertices, vertices + 3);
+    covered.push_back(p);
+  }
+  key_occluders_.update(evaluation_.camera_positions);
+  const std::vector<float> lit = key_occluders_.key_visibility(points, corners, key.direction);
+  key_visibility_.assign(pixels, 1.0f);
+  for (std::size_t i = 0; i < covered.size(); ++i) key_visibility_[covered[i]] = lit[i];
 }
 
 void composite(const ShadedImage& shaded, Image& plate) {

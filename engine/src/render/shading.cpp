@@ -1,6 +1,8 @@
 #include "facelab/shading.h"
 
+#include <array>
 #include <string>
+#include <tuple>
 
 #include "facelab/error.h"
 #include "shared/shading.h"
@@ -12,6 +14,8 @@ constexpr const char* kKernel = "shade";
 constexpr long kGroupMultiple = 256;
 // The kernel and shared/shading.h read the light as 27 contiguous floats.
 static_assert(sizeof(ShLight) == 3 * FL_SH_COUNT * sizeof(float), "ShLight must be 27 packed floats");
+static_assert(std::tuple_size<decltype(KeyLight{}.packed())>::value == FL_KEY_FLOATS,
+              "KeyLight::packed() must be the FL_KEY_FLOATS the kernels take");
 
 void check_region(const PixelRegion& region) {
   if (region.width() < 0 || region.height() < 0)
@@ -28,6 +32,12 @@ void check_buffer_size(const cl::Buffer& buffer, std::size_t bytes, const std::s
     throw Error(ErrorKind::kUsage,
                 what + " holds " + std::to_string(size) + " bytes; the region needs " + std::to_string(bytes))
         .kernel(kKernel);
+}
+
+// Without its visibility an on key would light its cast shadows: a missing shadow, not an error anyone would see.
+void check_key_visibility(const KeyLight& key, bool given) {
+  if (key.on() && !given)
+    throw Error(ErrorKind::kUsage, "the key light is on but no key visibility was given").kernel(kKernel);
 }
 
 }  // namespace
@@ -52,18 +62,23 @@ Shader::Shader(compute::Context& context) : context_(context) {
   cl_int status = CL_SUCCESS;
   light_ = cl::Buffer(context_.context(), CL_MEM_READ_ONLY, sizeof(ShLight), nullptr, &status);
   compute::check(status, "allocating the SH light", kKernel);
+  key_ = cl::Buffer(context_.context(), CL_MEM_READ_ONLY, FL_KEY_FLOATS * sizeof(float), nullptr, &status);
+  compute::check(status, "allocating the key light", kKernel);
   kernel_ = context_.kernel("shade.cl", kKernel);
 }
 
 void Shader::shade(const PixelRegion& region, const cl::Buffer& pixel_triangles,
                    const cl::Buffer& pixel_barycentrics, const cl::Buffer& triangles, const cl::Buffer& positions,
-                   const cl::Buffer& normals, const cl::Buffer& albedo, const ShLight& light, float specular) {
+                   const cl::Buffer& normals, const cl::Buffer& albedo, const ShLight& light, const KeyLight& key,
+                   const cl::Buffer* key_visibility, float specular) {
   check_region(region);
+  check_key_visibility(key, key_visibility != nullptr);
   const long pixels = region.pixel_count();
   region_ = PixelRegion{};
   if (pixels == 0) return;
   check_buffer_size(pixel_triangles, pixels * sizeof(cl_int), "the pixel triangle buffer");
   check_buffer_size(pixel_barycentrics, 2 * pixels * sizeof(float), "the pixel barycentric buffer");
+  if (key_visibility) check_buffer_size(*key_visibility, pixels * sizeof(float), "the key visibility buffer");
   if (pixels > capacity_) {
     cl_int status = CL_SUCCESS;
     rgb_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, 3 * pixels * sizeof(float), nullptr, &status);
@@ -76,6 +91,9 @@ void Shader::shade(const PixelRegion& region, const cl::Buffer& pixel_triangles,
   const cl::CommandQueue& queue = context_.queue();
   compute::check(queue.enqueueWriteBuffer(light_, CL_TRUE, 0, sizeof(ShLight), light.data()),
                  "writing the SH light", kKernel);
+  const std::array<float, FL_KEY_FLOATS> packed_key = key.packed();
+  compute::check(queue.enqueueWriteBuffer(key_, CL_TRUE, 0, sizeof(packed_key), packed_key.data()),
+                 "writing the key light", kKernel);
   int arg = 0;
   kernel_.setArg(arg++, pixel_triangles);
   kernel_.setArg(arg++, pixel_barycentrics);
@@ -85,6 +103,12 @@ void Shader::shade(const PixelRegion& region, const cl::Buffer& pixel_triangles,
   kernel_.setArg(arg++, normals);
   kernel_.setArg(arg++, albedo);
   kernel_.setArg(arg++, light_);
+  kernel_.setArg(arg++, key_);
+  // A null buffer argument (OpenCL 1.2 §5.7.2) is the kernel's "lit everywhere".
+  if (key_visibility)
+    kernel_.setArg(arg++, *key_visibility);
+  else
+    kernel_.setArg(arg++, sizeof(cl_mem), nullptr);
   kernel_.setArg(arg++, specular);
   kernel_.setArg(arg++, rgb_);
   kernel_.setArg(arg++, mask_);
@@ -117,15 +141,22 @@ ShadedImage Shader::read() const {
 
 ShadedImage shade_twin(const VisibilityBuffer& visibility, const std::vector<std::int32_t>& triangles,
                        const std::vector<float>& positions, const std::vector<float>& normals,
-                       const std::vector<float>& albedo, const ShLight& light, float specular) {
+                       const std::vector<float>& albedo, const ShLight& light, const KeyLight& key,
+                       const std::vector<float>& key_visibility, float specular) {
   check_region(visibility.region);
+  check_key_visibility(key, !key_visibility.empty());
   const std::size_t pixels = visibility.region.pixel_count();
   if (visibility.triangle.size() != pixels || visibility.barycentrics.size() != 2 * pixels)
     throw Error(ErrorKind::kValidation, "the visibility buffer's arrays do not match its region")
         .kernel(kKernel);
   if (normals.size() != albedo.size() || positions.size() != albedo.size())
     throw Error(ErrorKind::kValidation, "positions, normals and albedo differ in length").kernel(kKernel);
+  if (!key_visibility.empty() && key_visibility.size() != pixels)
+    throw Error(ErrorKind::kValidation, "the key visibility holds " + std::to_string(key_visibility.size()) +
+                                            " values for the region's " + std::to_string(pixels) + " pixels")
+        .kernel(kKernel);
   const std::size_t vertex_count = normals.size() / 3;
+  const std::array<float, FL_KEY_FLOATS> packed_key = key.packed();
 
   ShadedImage image;
   image.region = visibility.region;
@@ -145,10 +176,9 @@ ShadedImage shade_twin(const VisibilityBuffer& visibility, const std::vector<std
                                                 std::to_string(v) + " beyond the " +
                                                 std::to_string(vertex_count) + " normals")
             .kernel(kKernel);
-    const float no_key[FL_KEY_FLOATS] = {0.0f, 0.0f, -1.0f, 0.0f, 0.0f, 0.0f};
     fl_shade_sample(vertices, visibility.barycentrics[2 * p], visibility.barycentrics[2 * p + 1],
-                    positions.data(), normals.data(), albedo.data(), light[0].data(), no_key, 1.0f, specular,
-                    &image.rgb[3 * p]);
+                    positions.data(), normals.data(), albedo.data(), light[0].data(), packed_key.data(),
+                    key_visibility.empty() ? 1.0f : key_visibility[p], specular, &image.rgb[3 * p]);
     image.mask[p] = 1.0f;
   }
   return image;

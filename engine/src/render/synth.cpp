@@ -216,22 +216,55 @@ ShLight directional_light(const std::array<float, 3>& towards, float strength, c
   return irradiance_from_radiance(radiance);
 }
 
-ShLight key_fill_light(std::uint64_t seed) {
+namespace {
+
+// What key_fill_light draws from its seed: a key from above one side of the camera, a dimmer fill from the other
+// side and an ambient term. Camera space: toward the light is −z (the camera's side), up is −y.
+struct KeyFillDraw {
+  std::array<float, 3> key_towards, fill_towards;
+  float key, fill, ambient;
+};
+constexpr std::array<float, 3> kKeyTint{1.0f, 0.94f, 0.86f}, kFillTint{0.86f, 0.93f, 1.0f};
+
+KeyFillDraw draw_key_fill(std::uint64_t seed) {
   auto rng = random_stream(seed, 0x11647);
-  auto add = [](ShLight& sum, const ShLight& light) {
-    for (int k = 0; k < FL_SH_COUNT; ++k)
-      for (int c = 0; c < 3; ++c) sum[k][c] += light[k][c];
-  };
-  // Camera space: toward the light is −z (the camera's side), up is −y.
   const float side = uniform(rng, 0.0, 1.0) < 0.5 ? -1.0f : 1.0f;
   const float key_x = side * static_cast<float>(uniform(rng, 0.4, 0.9)), key_up = static_cast<float>(uniform(rng, 0.2, 0.6));
   const float fill_x = -side * static_cast<float>(uniform(rng, 0.6, 1.2)), fill_up = static_cast<float>(uniform(rng, -0.1, 0.2));
   const float key = static_cast<float>(uniform(rng, 0.75, 0.95)), fill = static_cast<float>(uniform(rng, 0.2, 0.35));
   const float ambient = static_cast<float>(uniform(rng, 0.12, 0.2));
-  ShLight light = directional_light({key_x, -key_up, -1.0f}, key, {1.0f, 0.94f, 0.86f});
-  add(light, directional_light({fill_x, -fill_up, -1.0f}, fill, {0.86f, 0.93f, 1.0f}));
-  add(light, constant_light(ambient, ambient, ambient));
+  return {{key_x, -key_up, -1.0f}, {fill_x, -fill_up, -1.0f}, key, fill, ambient};
+}
+
+void add(ShLight& sum, const ShLight& light) {
+  for (int k = 0; k < FL_SH_COUNT; ++k)
+    for (int c = 0; c < 3; ++c) sum[k][c] += light[k][c];
+}
+
+ShLight fill_and_ambient(const KeyFillDraw& draw, ShLight light) {
+  add(light, directional_light(draw.fill_towards, draw.fill, kFillTint));
+  add(light, constant_light(draw.ambient, draw.ambient, draw.ambient));
   return light;
+}
+
+}  // namespace
+
+ShLight key_fill_light(std::uint64_t seed) {
+  const KeyFillDraw draw = draw_key_fill(seed);
+  return fill_and_ambient(draw, directional_light(draw.key_towards, draw.key, kKeyTint));
+}
+
+KeyAndFillLight key_and_fill_light(std::uint64_t seed) {
+  const KeyFillDraw draw = draw_key_fill(seed);
+  KeyAndFillLight lights;
+  lights.fill = fill_and_ambient(draw, ShLight{});
+  // directional_light(d, s, tint) holds the SH projection (bands 0–2) of irradiance/π = s·tint·max(0, n·d); the
+  // key adds K·max(0, n·d) in the same units (facelab/key_light.h). K = s·tint is therefore the same light with
+  // its higher bands kept: bands 0–2 of the two agree exactly, and an unshadowed surface differs only by the
+  // band-2 truncation's ripple (directional_light's comment), besides the cast shadows the key adds.
+  lights.key.direction = normalised_direction(draw.key_towards, "the key's direction");
+  for (int c = 0; c < 3; ++c) lights.key.radiance[c] = draw.key * kKeyTint[c];
+  return lights;
 }
 
 Image synthetic_background(int width, int height) {
@@ -382,7 +415,10 @@ SynthResult synthesise_shot(compute::Context& context, const SynthOptions& optio
 
   const fs::path out = fs::absolute(options.out).lexically_normal();
   const Intrinsics camera = Intrinsics::from_fov_y(options.fov_y_deg, options.width, options.height);
-  const ShLight light = key_fill_light(options.seed);
+  // With key_shadows the key light is rendered as a key, with its cast shadows, the SH light holding the rest.
+  const KeyAndFillLight split = key_and_fill_light(options.seed);
+  const ShLight light = options.key_shadows ? split.fill : key_fill_light(options.seed);
+  const KeyLight key = options.key_shadows ? split.key : KeyLight{};
   const Image background = synthetic_background(options.width, options.height);
 
   SynthResult result;
@@ -442,6 +478,7 @@ SynthResult synthesise_shot(compute::Context& context, const SynthOptions& optio
     truth.light = Light(9);
     for (int band = 0; band < 9; ++band)
       for (int c = 0; c < 3; ++c) (*truth.light)[band][c] = light[band][c];
+    if (key.on()) truth.key = key;
   }
   result.albedo = result.albedos.front();
 
@@ -456,7 +493,7 @@ SynthResult synthesise_shot(compute::Context& context, const SynthOptions& optio
       const PerformanceFrame& p = actor.performance.frames[i];
       actor.coefficients.expressions = p.weights;
       const auto start = std::chrono::steady_clock::now();
-      actor.renderer->render(actor.coefficients, p.pose, camera, light, static_cast<float>(options.specular));
+      actor.renderer->render(actor.coefficients, p.pose, camera, light, static_cast<float>(options.specular), key);
       total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       if (i == 0 && ibug != rig.landmarks.end())
         actor.hint = ActorHint{frame, landmark_box(actor.renderer->evaluation(), ibug->second, camera)};

@@ -44,6 +44,7 @@ Solution test_solution() {
   a.albedo = "actor1.albedo.exr";
   a.specular = 0.7;
   a.light = test_light(std::acos(-1.0));
+  a.key = KeyLight{{0.0f, 0.6f, -0.8f}, {0.9f, 0.8f, 0.7f}};
 
   SolvedFrame ok;
   ok.frame = 1;
@@ -54,6 +55,7 @@ Solution test_solution() {
   SolvedFrame lit = ok;
   lit.frame = 2;
   lit.light = test_light(0.3);
+  lit.key = KeyLight{{-0.6f, 0.0f, -0.8f}, {0.25f, 0.0f, 1.5f}};
   SolvedFrame occluded;
   occluded.frame = 3;
   occluded.status = FrameStatus::kOccluded;
@@ -119,6 +121,54 @@ TEST(SolutionFile, RoundTripKeepsEveryDoubleBitExact) {
   EXPECT_TRUE(a.frames[1].light.has_value());
   EXPECT_EQ(a.frames[3].status, FrameStatus::kFailed);
   EXPECT_EQ(a.frames[3].reason, "landmark init did not converge");
+}
+
+TEST(SolutionFile, RoundTripKeepsTheActorsAndTheFramesKeyLights) {
+  const fs::path path = test::scratch_dir() / "solution.json";
+  const Solution in = test_solution();
+  write_solution(path, in);
+  const SolvedActor a = read_solution(path).actors[0];
+  const auto expect_key = [](const std::optional<KeyLight>& out, const KeyLight& expected, const char* which) {
+    ASSERT_TRUE(out.has_value()) << which;
+    for (int c = 0; c < 3; ++c) {
+      // Normalised again on reading: an already unit direction moves by no more than float rounding.
+      EXPECT_FLOAT_EQ(out->direction[c], expected.direction[c]) << which << " direction " << c;
+      EXPECT_EQ(out->radiance[c], expected.radiance[c]) << which << " radiance " << c;
+    }
+  };
+  expect_key(a.key, *in.actors[0].key, "the actor's");
+  expect_key(a.frames[1].key, *in.actors[0].frames[1].key, "frame 2's");
+  EXPECT_FALSE(a.frames[0].key.has_value()) << "a frame without a key reads back without one";
+}
+
+TEST(SolutionFile, KeyDirectionIsNormalisedOnReading) {
+  const fs::path path = write_edited([](json::Value& d) { d["actors"][0]["key"]["direction"] = {0.0, 3.0, -4.0}; });
+  const KeyLight key = *read_solution(path).actors[0].key;
+  EXPECT_FLOAT_EQ(key.direction[0], 0.0f);
+  EXPECT_FLOAT_EQ(key.direction[1], 0.6f);
+  EXPECT_FLOAT_EQ(key.direction[2], -0.8f);
+}
+
+TEST(SolutionFile, ZeroKeyDirectionNamesTheKey) {
+  const fs::path path = write_edited([](json::Value& d) { d["actors"][0]["key"]["direction"] = {0.0, 0.0, 0.0}; });
+  const Error e = test::capture_error([&] { read_solution(path); });
+  EXPECT_EQ(e.kind(), ErrorKind::kValidation);
+  EXPECT_EQ(e.file_path(), path.string());
+  EXPECT_EQ(e.key_name(), "actors[0].key.direction");
+}
+
+TEST(SolutionFile, KeyDirectionOfTwoNumbersNamesTheKey) {
+  const fs::path path = write_edited([](json::Value& d) { frame_json(d, 1)["key"]["direction"].erase(2); });
+  const Error e = test::capture_error([&] { read_solution(path); });
+  EXPECT_EQ(e.file_path(), path.string());
+  EXPECT_EQ(e.key_name(), "actors[0].frames[1].key.direction");
+}
+
+TEST(SolutionFile, NegativeKeyRadianceNamesTheChannel) {
+  const fs::path path = write_edited([](json::Value& d) { frame_json(d, 1)["key"]["radiance"][1] = -0.1; });
+  const Error e = test::capture_error([&] { read_solution(path); });
+  EXPECT_EQ(e.file_path(), path.string());
+  EXPECT_EQ(e.key_name(), "actors[0].frames[1].key.radiance[1]");
 }
 
 TEST(SolutionFile, DoublesAreWrittenWithAllSignificantDigits) {

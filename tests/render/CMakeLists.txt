@@ -15,3 +15,5 @@ facelab_add_test(test_render_synth_ict SOURCES test_synth_ict.cpp LIBS facelab_r
 facelab_add_test(test_render_review_render_ict SOURCES test_review_render_ict.cpp
                  LIBS facelab_render OpenImageIO::OpenImageIO LABELS rig)
 facelab_add_test(test_render_synth SOURCES test_synth.cpp LIBS facelab_render facelab_kernel_headers LABELS unit)
+facelab_add_test(test_render_rig_render_key_ict SOURCES test_rig_render_key_ict.cpp LIBS facelab_render facelab_rig
+                 LABELS rig)

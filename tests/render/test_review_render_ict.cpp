@@ -1,6 +1,6 @@
 // Review renders on the ICT rig: the files per frame, the multi-layer EXR's channels and windows as
-// DESIGN.md §8 specifies, a ground-truth render over the clean synthetic plates leaving no residual, and
-// over the noisy ones leaving the noise, plate − render.
+// DESIGN.md §8 specifies, a ground-truth render over the clean synthetic plates leaving no residual (also with a
+// key light's cast shadows), and over the noisy ones leaving the noise, plate − render.
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imageio.h>
@@ -132,25 +132,61 @@ TEST_F(ReviewOfGroundTruth, TriangleIdsDepthAndMaskAgreePixelByPixel) {
   EXPECT_GT(covered, n / 4);
 }
 
-TEST_F(ReviewOfGroundTruth, ResidualOverTheCleanPlatesIsZeroInsideTheMask) {
-  auto in = open_exr(out_ / "actor1.0002.exr");
-  ASSERT_TRUE(in);
+// The largest |residual| and the brightest render value inside a review EXR's mask.
+struct InsideTheMask {
+  double worst_residual = 0, brightest = 0;
+};
+
+InsideTheMask inside_the_mask(const fs::path& path) {
+  InsideTheMask result;
+  auto in = open_exr(path);
+  if (!in) return {1e30, 0};
   const OIIO::ImageSpec spec = in->spec();
   const long n = long(spec.width) * spec.height;
   std::vector<float> pixels(std::size_t(n) * spec.nchannels);
-  ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()));
-  const int m = channel(spec, "mask.Y"), r = channel(spec, "residual.R");
-  double worst = 0, colour = 0;
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data())) {
+    ADD_FAILURE() << "cannot read " << path;
+    return {1e30, 0};
+  }
+  const int m = channel(spec, "mask.Y"), r = channel(spec, "residual.R"), rgb = channel(spec, "R");
   for (long i = 0; i < n; ++i) {
     const float* p = &pixels[std::size_t(i) * spec.nchannels];
     if (p[m] == 0.0f) continue;
     for (int c = 0; c < 3; ++c) {
-      worst = std::max(worst, double(std::abs(p[r + c])));
-      colour = std::max(colour, double(p[channel(spec, "R") + c]));
+      result.worst_residual = std::max(result.worst_residual, double(std::abs(p[r + c])));
+      result.brightest = std::max(result.brightest, double(p[rgb + c]));
     }
   }
-  EXPECT_LE(worst, 1e-4);
-  EXPECT_GT(colour, 0.05) << "the render itself must not be black";
+  return result;
+}
+
+TEST_F(ReviewOfGroundTruth, ResidualOverTheCleanPlatesIsZeroInsideTheMask) {
+  const InsideTheMask result = inside_the_mask(out_ / "actor1.0002.exr");
+  EXPECT_LE(result.worst_residual, 1e-4);
+  EXPECT_GT(result.brightest, 0.05) << "the render itself must not be black";
+}
+
+// A ground truth with a key (synth key_shadows): the review shades with the actor's key and its cast shadows, as
+// synth did, so it leaves no residual either; with the key left out, the lit side would differ by up to a·K.
+TEST(ReviewOfKeyShadowGroundTruth, ResidualOverTheCleanPlateIsZeroInsideTheMask) {
+  const fs::path dir = test::scratch_dir();
+  compute::Context context;
+  SynthOptions synth;
+  synth.rig = test::ict_rig_path();
+  synth.out = dir / "synthetic";
+  synth.frames = 1;
+  synth.width = 120;
+  synth.height = 90;
+  synth.identity_modes = 0;
+  synth.keep_clean = true;
+  synth.key_shadows = true;
+  const SynthResult files = synthesise_shot(context, synth);
+  Shot shot = read_shot(files.shot);
+  shot.plates.path = files.clean_plates;
+  ReviewOptions options;
+  options.out = dir / "review";
+  render_review(context, shot, read_solution(files.ground_truth), files.ground_truth, options);
+  EXPECT_LE(inside_the_mask(options.out / "actor1.0001.exr").worst_residual, 1e-4);
 }
 
 // The same ground truth over the plates with their sensor noise (σ = 0.005): inside the mask the render is

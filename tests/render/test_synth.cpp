@@ -100,6 +100,22 @@ TEST(KeyFillLight, IsBrighterOnTheKeySideAndDeterministic) {
   EXPECT_NE(key_fill_light(4), key_fill_light(3));
 }
 
+// The split of --key-shadows keeps the light: the key folded back into the SH light by directional_light gives
+// key_fill_light's coefficients (up to the key direction's float normalisation), so an unshadowed surface is lit
+// the same in SH bands 0–2.
+TEST(KeyAndFillLight, ItsKeyFoldedBackIntoTheFillIsKeyFillLight) {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const KeyAndFillLight split = key_and_fill_light(seed);
+    ShLight folded = directional_light(split.key.direction, 1.0f, split.key.radiance);
+    const ShLight expected = key_fill_light(seed);
+    for (int k = 0; k < 9; ++k)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(folded[k][c] + split.fill[k][c], expected[k][c], 1e-6f) << "seed " << seed << " row " << k;
+    EXPECT_LT(split.key.direction[1], 0.0f) << "seed " << seed << ": the key is from above";
+    EXPECT_LT(split.key.direction[2], 0.0f) << "seed " << seed << ": the key is on the camera's side";
+  }
+}
+
 TEST(SynthOptions, RefuseAHeadYawOfNinetyDegreesOrMore) {
   compute::Context context;
   SynthOptions options;

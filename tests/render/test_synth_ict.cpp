@@ -1,6 +1,6 @@
 // Synthetic shots on the ICT rig: what synth writes reads back, re-rendering the ground truth with the
-// same pipeline reproduces the plates before noise (the round trip, ≤ 1e-4 in float32 EXR), and a
-// profile stays framed.
+// same pipeline reproduces the plates before noise (the round trip, ≤ 1e-4 in float32 EXR), also with the
+// key's cast shadows (key_shadows), and a profile stays framed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -92,6 +92,13 @@ TEST_F(SyntheticShot, GroundTruthHasAnOkPoseAndWeightsForEveryFrame) {
   }
 }
 
+TEST_F(SyntheticShot, GroundTruthHasNoKeyLightWithoutKeyShadows) {
+  const Solution gt = read_solution(result_->ground_truth);
+  const SolvedActor& actor = gt.actors.at(0);
+  EXPECT_FALSE(actor.key.has_value());
+  for (const SolvedFrame& frame : actor.frames) EXPECT_FALSE(frame.key.has_value()) << "frame " << frame.frame;
+}
+
 TEST_F(SyntheticShot, ReRenderingTheGroundTruthGivesTheCleanPlates) {
   const Shot shot = read_shot(result_->shot);
   const Solution gt = read_solution(result_->ground_truth);
@@ -138,6 +145,85 @@ TEST_F(SyntheticShot, PlatesCarryTheSensorNoise) {
   const double n = static_cast<double>(a.rgb.size());
   EXPECT_NEAR(sum / n, 0.0, 5e-4);
   EXPECT_NEAR(std::sqrt(sum2 / n - (sum / n) * (sum / n)), SynthOptions{}.noise_sigma, 2e-4);
+}
+
+// A one-frame shot of the neutral with key_shadows: small, as only the light it writes and one re-render are
+// checked. Rendered by the first test of the process, as SyntheticShot.
+class SyntheticKeyShadows : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (result_) return;
+    context_ = std::make_unique<compute::Context>();
+    options_.rig = test::ict_rig_path();
+    options_.out = test::scratch_dir() / "synthetic_key";
+    options_.frames = 1;
+    options_.width = 120;
+    options_.height = 90;
+    options_.seed = 5;
+    options_.identity_modes = 0;
+    options_.keep_clean = true;
+    options_.key_shadows = true;
+    result_ = std::make_unique<SynthResult>(synthesise_shot(*context_, options_));
+  }
+  static void TearDownTestSuite() {
+    result_.reset();
+    context_.reset();
+  }
+
+  static SynthOptions options_;
+  static std::unique_ptr<compute::Context> context_;
+  static std::unique_ptr<SynthResult> result_;
+};
+
+SynthOptions SyntheticKeyShadows::options_;
+std::unique_ptr<compute::Context> SyntheticKeyShadows::context_;
+std::unique_ptr<SynthResult> SyntheticKeyShadows::result_;
+
+TEST_F(SyntheticKeyShadows, GroundTruthHoldsTheKeyBesideTheFillLight) {
+  const Solution gt = read_solution(result_->ground_truth);
+  const SolvedActor& actor = gt.actors.at(0);
+  const KeyAndFillLight expected = key_and_fill_light(options_.seed);
+  ASSERT_TRUE(actor.key.has_value());
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_FLOAT_EQ(actor.key->direction[c], expected.key.direction[c]) << c;
+    EXPECT_EQ(actor.key->radiance[c], expected.key.radiance[c]) << c;
+  }
+  ASSERT_TRUE(actor.light.has_value());
+  for (int k = 0; k < 9; ++k)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(float((*actor.light)[k][c]), expected.fill[k][c]) << "row " << k;
+  EXPECT_FALSE(actor.frames.at(0).key.has_value()) << "the key is the actor's, shared by the frames";
+}
+
+TEST_F(SyntheticKeyShadows, ReRenderingTheGroundTruthsKeyGivesTheCleanPlate) {
+  const Shot shot = read_shot(result_->shot);
+  const Solution gt = read_solution(result_->ground_truth);
+  const SolvedActor& actor = gt.actors.at(0);
+  const Rig rig = load_rig(shot.actors[0].rig);
+  const std::vector<float> albedo = read_vertex_albedo(result_->ground_truth.parent_path() / actor.albedo, rig.vertex_count);
+  ShLight light{};
+  for (int k = 0; k < 9; ++k)
+    for (int c = 0; c < 3; ++c) light[k][c] = static_cast<float>((*actor.light)[k][c]);
+  RigRenderer renderer(*context_, rig, 0, albedo);
+  const SolvedFrame& frame = actor.frames.at(0);
+  RigCoefficients coefficients;
+  coefficients.expressions.assign(frame.weights.begin(), frame.weights.end());
+  renderer.render(coefficients, *frame.pose, shot.camera, light, static_cast<float>(actor.specular), *actor.key);
+  Image plate = synthetic_background(shot.camera.width, shot.camera.height);
+  composite(renderer.shaded(), plate);
+  Plates clean(sequence(result_->clean_plates));
+  const Image& expected = clean.frame(1);
+  ASSERT_EQ(expected.rgb.size(), plate.rgb.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < plate.rgb.size(); ++i) worst = std::max(worst, double(std::abs(plate.rgb[i] - expected.rgb[i])));
+  EXPECT_LE(worst, 1e-4);
+  long covered = 0, shadowed = 0;
+  for (std::size_t p = 0; p < renderer.key_visibility().size(); ++p) {
+    if (renderer.shaded().mask[p] == 0.0f) continue;
+    ++covered;
+    shadowed += renderer.key_visibility()[p] == 0.0f;
+  }
+  std::printf("%ld of %ld face pixels in the key's shadow\n", shadowed, covered);
+  EXPECT_GT(shadowed, 0) << "the key should cast shadows";
 }
 
 // The box of the neutral's projected iBUG-68 landmarks, seen with `pose`: {x0, y0, x1, y1}.

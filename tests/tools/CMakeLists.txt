@@ -43,6 +43,14 @@ facelab_cli_test(cli.render_reviews_the_synthetic_gt 0 "rendered 2" "rig;integra
   render ${_synth}/shot.json --solution ${_synth}/gt.json --out ${_synth}/review)
 set_tests_properties(cli.synth_writes_a_shot PROPERTIES FIXTURES_SETUP synthetic_shot)
 set_tests_properties(cli.render_reviews_the_synthetic_gt PROPERTIES FIXTURES_REQUIRED synthetic_shot)
+# With --key-shadows the ground truth carries the key, which the review renders with its cast shadows.
+set(_key_synth ${PROJECT_BINARY_DIR}/test-out/cli_synth_key)
+facelab_cli_test(cli.synth_writes_a_key_shadow_shot 0 "gt.json" "rig;integration"
+  synth --rig ${FACELAB_TEST_RIG} --out ${_key_synth} --frames 1 --size 160x120 --key-shadows)
+facelab_cli_test(cli.render_reviews_the_key_shadow_gt 0 "rendered 1" "rig;integration"
+  render ${_key_synth}/shot.json --solution ${_key_synth}/gt.json --out ${_key_synth}/review)
+set_tests_properties(cli.synth_writes_a_key_shadow_shot PROPERTIES FIXTURES_SETUP key_shadow_shot)
+set_tests_properties(cli.render_reviews_the_key_shadow_gt PROPERTIES FIXTURES_REQUIRED key_shadow_shot)
 
 # The landmark init on a synthetic shot: landmarks --init writes an initial solution that render accepts.
 # dlib68 without a calibrated embedding falls back to rig.json's ibug68 vertices; mediapipe478 has no such

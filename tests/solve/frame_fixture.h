@@ -25,8 +25,10 @@ struct FrameState {
 
 class RenderedFrame {
  public:
-  // specular: the actor's scale of the specular lobe, the plate's and the model's (0: Lambertian skin).
-  explicit RenderedFrame(int width = 320, int height = 240, float specular_scale = 0.0f) : specular(specular_scale) {
+  // specular: the actor's scale of the specular lobe, the plate's and the model's (0: Lambertian skin); key: a key
+  // light with its cast shadows on the plate (off: none).
+  explicit RenderedFrame(int width = 320, int height = 240, float specular_scale = 0.0f, const KeyLight& key = {})
+      : specular(specular_scale) {
     RigLoadOptions load;
     load.identity_modes = 50;
     rig = std::make_unique<Rig>(load_rig(ict_rig_path(), load));
@@ -43,9 +45,10 @@ class RenderedFrame {
     truth.identity.assign(50, 0.0);
     for (int k = 0; k < 50; ++k) truth.identity[k] = 0.6 * std::sin(1.7 * k + 0.3);
     truth.light = key_fill_light(3);
+    truth.key = key;
 
     RigRenderer renderer(context, *rig, 50, albedo);
-    renderer.render(coefficients(truth), truth.pose, camera, truth.light, specular);
+    renderer.render(coefficients(truth), truth.pose, camera, truth.light, specular, truth.key);
     plate = synthetic_background(width, height);
     composite(renderer.shaded(), plate);
     device = std::make_unique<DeviceRig>(context, *rig, 50);

@@ -3,9 +3,12 @@
 // brings the pose toward the truth, and the weights stay in their box with mouthClose ≤ jawOpen; tracking starts a
 // frame from whichever of its neighbour's weights and its own init's fits the plate better; a light-only stage
 // reaches the truth's light within two iterations; a stage freeing only what a known actor is given is skipped; a
-// stage freeing the specular scale finds the plate's.
+// stage freeing the specular scale finds the plate's; with the policy's key light, the light stages find the
+// plate's key and its shadows.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -18,8 +21,8 @@ namespace {
 
 class SolveFrameIct : public ::testing::Test {
  protected:
-  // specular: the plate's skin (the fixture's frame), 0 the Lambertian model.
-  explicit SolveFrameIct(float specular = 0.0f) : frame_(320, 240, specular) {}
+  // specular: the plate's skin (the fixture's frame), 0 the Lambertian model; key: the plate's key light.
+  explicit SolveFrameIct(float specular = 0.0f, const KeyLight& key = {}) : frame_(320, 240, specular, key) {}
 
   ActorState start(double amount) {
     const test::FrameState p = frame_.perturbed(amount);
@@ -299,6 +302,85 @@ TEST_F(SolveSpecularIct, AStageThatDoesNotFreeItKeepsTheShotsScale) {
   state.specular = 1.0;
   solver.solve_keyframes(state, stage);
   EXPECT_EQ(state.specular, 1.0);
+}
+
+// The plate has a key light from the upper right with its cast shadows (the nose's on the far cheek, the chin's on
+// the neck) beside the SH light.
+KeyLight plate_key() {
+  KeyLight key;
+  key.direction = normalised_direction({0.6f, -0.5f, -0.6f}, "the plate's key");
+  key.radiance = {0.6f, 0.55f, 0.5f};
+  return key;
+}
+
+class SolveKeyIct : public SolveFrameIct {
+ protected:
+  SolveKeyIct() : SolveFrameIct(0.0f, plate_key()) {}
+
+  static SolvePolicy with_key() {
+    SolvePolicy policy = photometric_only();
+    policy.key_light = true;
+    return policy;
+  }
+
+  static SolveStage light_and_pose() {
+    SolveStage stage;
+    stage.name = "light+pose";
+    stage.blocks.light = stage.blocks.pose = true;
+    stage.iterations = 6;
+    stage.levels = {1, 0};
+    return stage;
+  }
+
+  static double degrees_between(const std::array<float, 3>& a, const std::array<float, 3>& b) {
+    const double c = double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2];
+    return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;
+  }
+};
+
+TEST_F(SolveKeyIct, TheLightStagesFindThePlatesKeyLight) {
+  ActorSolver solver(frame_.context, host_, with_key(), inputs());
+  ActorState state = start(0.5);
+  const StageReport report = solver.solve_keyframes(state, light_and_pose());
+  const KeyLight truth = plate_key();
+  const double angle = degrees_between(state.key.direction, truth.direction);
+  std::printf("key toward (%.3f, %.3f, %.3f), %.2f° from the plate's; radiance (%.3f, %.3f, %.3f) for (%.2f, %.2f, "
+              "%.2f); cost at %s\n", state.key.direction[0], state.key.direction[1], state.key.direction[2], angle,
+              state.key.radiance[0], state.key.radiance[1], state.key.radiance[2], truth.radiance[0],
+              truth.radiance[1], truth.radiance[2], report.level_costs().c_str());
+  // Measured 5.3° and 19% low. The shadows' edges have no derivative (the visibility is frozen per linearisation),
+  // so the direction is the best of the candidates refined through the lit cosine alone, and the SH light takes
+  // up part of the unshadowed key.
+  EXPECT_LT(angle, 8.0);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(state.key.radiance[c], truth.radiance[c], 0.25 * truth.radiance[c]);
+}
+
+TEST_F(SolveKeyIct, ThePlatesKeyFitsItBetterThanTheShLightAlone) {
+  // At the truth's geometry: the SH light alone, solved, leaves the shadows; with the truth's key it is exact.
+  SolvePolicy policy = with_key();
+  ActorSolver solver(frame_.context, host_, policy, inputs());
+  ActorState state = start(0.0);
+  state.key = state.frames[0].key = plate_key();
+  const double with_its_key = solver.photometric_rms(state, 0);
+  SolvePolicy without = photometric_only();
+  without.stages.resize(1);
+  without.stages[0].iterations = 3;
+  without.stages[0].levels = {0};
+  ActorSolver sh_only(frame_.context, host_, without, inputs());
+  ActorState lit = start(0.0);
+  sh_only.solve_keyframes(lit, without.stages[0]);
+  lit.frames[0].light = lit.light;  // the keyframe stages solve the shared light; the RMS reads the frame's
+  const double sh_light = sh_only.photometric_rms(lit, 0);
+  std::printf("photometric RMS at the truth: %.5f with the plate's key, %.5f with the SH light solved alone\n",
+              with_its_key, sh_light);
+  EXPECT_LT(with_its_key, 0.3 * sh_light);
+}
+
+TEST_F(SolveKeyIct, WithoutThePolicysKeyLightTheStateHasNone) {
+  ActorSolver solver(frame_.context, host_, photometric_only(), inputs());
+  ActorState state = start(0.5);
+  solver.solve_keyframes(state, light_and_pose());
+  EXPECT_FALSE(state.key.on());
 }
 
 }  // namespace

@@ -92,6 +92,7 @@ SolvedActor solved_actor(const ActorSpec& spec, const Rig& rig, const ActorState
   a.identity = state.identity;
   a.albedo = albedo_file;
   a.light = to_light(state.light);
+  if (state.key.on()) a.key = state.key;
   a.specular = state.specular;
   for (const ActorFrame& f : state.frames) {
     SolvedFrame s;
@@ -102,6 +103,7 @@ SolvedActor solved_actor(const ActorSpec& spec, const Rig& rig, const ActorState
       s.pose = f.pose;
       s.weights = f.weights;
       s.light = to_light(f.light);
+      if (f.key.on()) s.key = f.key;
       s.cost = f.photometric_rms;
       s.landmark_error_px = f.landmark_error_px;
     }
@@ -151,6 +153,7 @@ std::optional<ActorState> read_checkpoint(const fs::path& out, const ActorSpec& 
   state.stage = o.get<std::string>("stage");
   state.identity = a->identity;
   state.light = a->light ? from_light(*a->light) : ShLight{};
+  state.key = a->key.value_or(KeyLight{});
   state.albedo = read_vertex_albedo(files.solution.parent_path() / a->albedo, rig.vertex_count);
   state.specular = a->specular;
   const auto keyframes = o.get<std::vector<int>>("keyframes");
@@ -163,6 +166,7 @@ std::optional<ActorState> read_checkpoint(const fs::path& out, const ActorSpec& 
     if (f.pose) af.pose = *f.pose;
     af.weights = f.weights.empty() ? std::vector<double>(rig.expression_count(), 0.0) : f.weights;
     af.light = f.light ? from_light(*f.light) : state.light;
+    af.key = f.key.value_or(state.key);
     af.tracked = std::find(tracked.begin(), tracked.end(), f.frame) != tracked.end();
     if (std::find(keyframes.begin(), keyframes.end(), f.frame) != keyframes.end())
       state.keyframes.push_back(static_cast<int>(state.frames.size()));

@@ -114,7 +114,7 @@ facelab_cli_test(cli.solve_explains_itself 0 "usage: facelab_batch solve" unit s
 facelab_cli_test(cli.solve_needs_an_out_folder 2 "solve needs --out DIR" unit solve ${_carphone})
 facelab_cli_test(cli.solve_albedo_update_is_checked 2 "--albedo-update: closed_form or adam" unit
   solve ${_carphone} --out x --albedo-update newton)
-facelab_cli_test(cli.plugins_lists_the_builtin_loss_terms 0 "photometric  1.1.0  device" unit plugins)
+facelab_cli_test(cli.plugins_lists_the_builtin_loss_terms 0 "photometric  1.2.0  device" unit plugins)
 facelab_cli_test(cli.solve_solves_every_frame_of_the_init 0
   "solved 4 \\(actor, frame\\) pairs.*solution.json" "rig;integration"
   solve ${_init}/shot.json --init ${_init}/landmarks/init.json --out ${_init}/solve)

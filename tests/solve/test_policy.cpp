@@ -24,13 +24,15 @@ std::string refusal(const std::string& text) {
   return "";
 }
 
-TEST(SolvePolicy, DefaultsFreeLightThenPoseThenWeightsThenAlbedoAndIdentity) {
+TEST(SolvePolicy, DefaultsFreeLightThenPoseThenWeightsThenIdentityWithThePoseHeldThenAlbedoThenAll) {
   const SolvePolicy p = SolvePolicy::defaults();
-  ASSERT_EQ(p.stages.size(), 4u);
+  ASSERT_EQ(p.stages.size(), 6u);
   EXPECT_EQ(p.stages[0].blocks.text(), "light");
   EXPECT_EQ(p.stages[1].blocks.text(), "light+pose");
   EXPECT_EQ(p.stages[2].blocks.text(), "light+pose+weights");
-  EXPECT_EQ(p.stages[3].blocks.text(), "light+pose+weights+albedo+identity");
+  EXPECT_EQ(p.stages[3].blocks.text(), "light+weights+identity");
+  EXPECT_EQ(p.stages[4].blocks.text(), "light+pose+weights+albedo");
+  EXPECT_EQ(p.stages[5].blocks.text(), "light+pose+weights+albedo+identity");
   EXPECT_EQ(p.tracking.blocks.text(), "light+pose+weights");
 }
 

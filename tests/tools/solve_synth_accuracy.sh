@@ -17,8 +17,9 @@ from accuracy_checks import Report
 report = Report(sys.argv[1])
 init, solve = report.actor("init"), report.actor("solve")
 # Measured (AMD EPYC, 2 cores, PoCL) on this shot (skin's specular lobe): init 3.12 px, 3.64 deg, MAE 0.108, 1.16 mm
-# aligned, 6.44 mm; solve 0.145 px, 0.061 deg, MAE 0.015, 0.12 mm aligned, 0.56 mm in camera space (0.49 mm of it
-# the translation), 2.88 active weights against the truth's 3.17 (ratio 1.10). The same shot with Lambertian skin
+# aligned, 6.44 mm; solve 0.148 px, 0.061 deg, MAE 0.015, 0.12 mm aligned, 0.56 mm in camera space (0.49 mm of it
+# the translation), 2.71 active weights against the truth's 3.17 (ratio 1.17), with the default policy's identity and
+# albedo stages (for a known actor: light+weights, then light+pose+weights; before them 0.145 px and ratio 1.10). The same shot with Lambertian skin
 # (synth's default) gave 0.36 px, 0.23 deg, MAE 0.019, 0.33 mm aligned, 1.00 mm, ratio 1.52: the lobe's view-
 # dependent shading is what pins the depth. The bounds are 1.5x the shape and pose figures.
 report.improves(init, solve, ("reprojection_px", "rotation_deg", "weight_mae"))

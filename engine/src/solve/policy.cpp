@@ -46,16 +46,25 @@ SolvePolicy SolvePolicy::defaults() {
     s.levels = std::move(levels);
     return s;
   };
-  StageBlocks light, light_pose, light_pose_weights, all;
+  StageBlocks light, light_pose, light_pose_weights, identity, albedo, all;
   light.light = true;
   light_pose = light;
   light_pose.pose = true;
   light_pose_weights = light_pose;
   light_pose_weights.weights = true;
+  // An unknown actor's identity first, against the constant start albedo and with the pose held: freed together,
+  // the per-vertex albedo paints the start geometry's misregistration into the face and holds the identity there,
+  // and identity modes that mimic a turn of the head trade with the pose (a 50° profile under a key light came out
+  // 3–5° off). Then the albedo with the identity held, then everything (docs/design.md §6, "Identity, pose held").
+  identity = light;
+  identity.weights = identity.identity = true;
+  albedo = light_pose_weights;
+  albedo.albedo = true;
   all = light_pose_weights;
   all.albedo = all.identity = true;
   p.stages = {stage("light", light, 3, {1}), stage("light+pose", light_pose, 4, {2, 1}),
               stage("light+pose+weights", light_pose_weights, 6, {2, 1, 0}),
+              stage("identity", identity, 8, {2, 1, 0}), stage("albedo", albedo, 8, {1, 0}),
               stage("all", all, 8, {1, 0})};
   StageBlocks tracking = light_pose_weights;
   p.tracking = stage("tracking", tracking, 6, {1, 0});

@@ -35,10 +35,11 @@ constexpr const char* kHelp = R"(usage: facelab_batch solve SHOT --out DIR [opti
 
 Solves every actor of SHOT (facelab.shot/1) by the staged photometric solve of its `solve` policy
 (docs/formats.md "Solve policy"; defaults work): the landmark init first, then on keyframes light ->
-+pose -> +weights -> +albedo (+identity for an unknown actor), every other frame tracked from its
-neighbour, then overlapping windows refined with the temporal term. Writes
-  DIR/solution.json            facelab.solution/1: per actor identity, albedo, shared light; per frame
-                               status, pose, weights, light, cost (photometric RMS), landmark error
++pose -> +weights -> an unknown actor's identity (the pose held) -> the albedo -> all of them, every
+other frame tracked from its neighbour, then overlapping windows refined with the temporal term. Writes
+  DIR/solution.json            facelab.solution/1: per actor identity, albedo, shared light (and key light,
+                               with the policy's key_light); per frame status, pose, weights, light, cost
+                               (photometric RMS), landmark error
   DIR/<actor>.albedo.exr       the solved per-vertex albedo
   DIR/checkpoints/<actor>.*    the state after every stage and every N tracked frames (--resume)
   DIR/landmarks/               the landmarks and init.json, when the solve ran the landmark init itself

@@ -163,6 +163,17 @@ TEST(KeyVisibility, AKeyFromTheSideShadowsAPointBesideTheOccluder) {
   EXPECT_EQ(key_visibility_at(ShadowScene{}, {3.0f, 0.0f, 10.0f}, {-1.5f / length, 0.0f, -1.0f / length}), 0.0f);
 }
 
+// Surface samples as a visibility buffer holds them (triangle 0's (b1, b2) of the points under and beside the quad,
+// and a pixel on no triangle between them): interpolated as the shading interpolates, the empty pixel lit.
+TEST(KeyVisibility, SurfaceSamplesAreShadowedWhereTheirPointsAreAndAnEmptyPixelIsLit) {
+  const ShadowScene scene;
+  VertexVisibility visibility(scene.triangles, ShadowScene::kVertexCount, {0, 1, 2, 3});
+  visibility.update(scene.positions);
+  EXPECT_EQ(visibility.key_visibility(scene.positions, scene.triangles, {0, -1, 0}, {0.005f, 0.505f, 0, 0, 0.15f, 0.6f},
+                                      {0.0f, 0.0f, -1.0f}),
+            (std::vector<float>{0.0f, 1.0f, 1.0f}));
+}
+
 // A point on a tilted plane, its key grazing the plane at 1e-3 rad: the ray starts on the point's triangle and
 // runs along its neighbours, which float error would otherwise hit.
 TEST(KeyVisibility, APointOnAPlaneIsNotShadowedByItsOwnTrianglesAtAGrazingKey) {

@@ -50,8 +50,6 @@ class RigRenderer {
 
  private:
   struct Device;
-  // The pixel's camera-space point and its triangle's corners, for the key's rays.
-  void compute_key_visibility(const KeyLight& key);
 
   std::vector<std::int32_t> triangles_;     // the rig's, 3 vertex ids per triangle
   std::vector<std::int32_t> triangle_ids_;

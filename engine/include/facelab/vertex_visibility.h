@@ -44,6 +44,14 @@ class VertexVisibility {
   // is shadowed by it, which the shading's max(0, n·d) already says. Needs update() first (else kUsage).
   std::vector<float> key_visibility(const std::vector<float>& points, const std::vector<std::int32_t>& corners,
                                     const std::array<float, 3>& direction) const;
+  // The same for surface samples as a visibility buffer holds them: per sample a triangle id of `triangles` (< 0:
+  // no surface, lit) and (b1, b2), the point interpolated on `camera_positions` (those of the last update()) as the
+  // shading interpolates it (kernels/shared/shading.h), so that a shadow's edge is where the shading puts it.
+  std::vector<float> key_visibility(const std::vector<float>& camera_positions,
+                                    const std::vector<std::int32_t>& triangles,
+                                    const std::vector<std::int32_t>& sample_triangles,
+                                    const std::vector<float>& barycentrics,
+                                    const std::array<float, 3>& direction) const;
 
  private:
   struct State;

@@ -7,7 +7,6 @@
 #include "facelab/error.h"
 #include "facelab/normals.h"
 #include "image_encoding.h"
-#include "shared/shading.h"
 
 namespace facelab {
 namespace fs = std::filesystem;
@@ -73,7 +72,9 @@ void RigRenderer::render(const RigCoefficients& coefficients, const Pose& pose, 
   visibility_ = d.rasteriser.read();
   const cl::Buffer* key_visibility = nullptr;
   if (key.on()) {
-    compute_key_visibility(key);
+    key_occluders_.update(evaluation_.camera_positions);
+    key_visibility_ = key_occluders_.key_visibility(evaluation_.camera_positions, triangles_, visibility_.triangle,
+                                                    visibility_.barycentrics, key.direction);
     compute::write(d.context, d.key_visibility, d.key_visibility_capacity, key_visibility_, "the key visibility",
                    "shade");
     key_visibility = &d.key_visibility;
@@ -81,30 +82,6 @@ void RigRenderer::render(const RigCoefficients& coefficients, const Pose& pose, 
   d.shader.shade(region, d.rasteriser.triangle_buffer(), d.rasteriser.barycentric_buffer(), d.triangles,
                  d.evaluator.camera_positions(), d.normals.normals(), d.albedo, light, key, key_visibility, specular);
   shaded_ = d.shader.read();
-}
-
-void RigRenderer::compute_key_visibility(const KeyLight& key) {
-  // The ray starts where the kernel shades: the same barycentric weights and interpolation (shared/shading.h)
-  // on the same float positions, so that the shadow's edge is the shading's.
-  std::vector<float> points;
-  std::vector<std::int32_t> corners;
-  std::vector<long> covered;
-  const long pixels = visibility_.region.pixel_count();
-  for (long p = 0; p < pixels; ++p) {
-    const std::int32_t t = visibility_.triangle[p];
-    if (t < 0) continue;
-    const int vertices[3] = {triangles_[3 * t], triangles_[3 * t + 1], triangles_[3 * t + 2]};
-    float w[3], x[3];
-    fl_barycentric_weights(visibility_.barycentrics[2 * p], visibility_.barycentrics[2 * p + 1], w);
-    fl_interpolate3(evaluation_.camera_positions.data(), vertices, w, x);
-    points.insert(points.end(), x, x + 3);
-    corners.insert(corners.end(), vertices, vertices + 3);
-    covered.push_back(p);
-  }
-  key_occluders_.update(evaluation_.camera_positions);
-  const std::vector<float> lit = key_occluders_.key_visibility(points, corners, key.direction);
-  key_visibility_.assign(pixels, 1.0f);
-  for (std::size_t i = 0; i < covered.size(); ++i) key_visibility_[covered[i]] = lit[i];
 }
 
 void composite(const ShadedImage& shaded, Image& plate) {

@@ -9,6 +9,7 @@
 
 #include "facelab/error.h"
 #include "facelab/rig.h"
+#include "shared/shading.h"
 
 namespace facelab {
 namespace {
@@ -214,6 +215,36 @@ std::vector<float> VertexVisibility::key_visibility(const std::vector<float>& po
     rtcOccluded1(s.scene, &query.context, &ray);
     result[i] = ray.tfar >= 0.0f ? 1.0f : 0.0f;
   }
+  return result;
+}
+
+std::vector<float> VertexVisibility::key_visibility(const std::vector<float>& camera_positions,
+                                                   const std::vector<std::int32_t>& triangles,
+                                                   const std::vector<std::int32_t>& sample_triangles,
+                                                   const std::vector<float>& barycentrics,
+                                                   const std::array<float, 3>& direction) const {
+  if (barycentrics.size() != 2 * sample_triangles.size())
+    throw Error(ErrorKind::kUsage, "key visibility needs 2 barycentrics per sample");
+  std::vector<float> points;
+  std::vector<std::int32_t> corners;
+  std::vector<std::size_t> on_surface;
+  for (std::size_t i = 0; i < sample_triangles.size(); ++i) {
+    const std::int32_t t = sample_triangles[i];
+    if (t < 0) continue;
+    if (3 * std::size_t(t) + 2 >= triangles.size())
+      throw Error(ErrorKind::kUsage, "sample " + std::to_string(i) + " names triangle " + std::to_string(t) +
+                                         ", which the triangle list does not have");
+    const int vertices[3] = {triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]};
+    float w[3], x[3];
+    fl_barycentric_weights(barycentrics[2 * i], barycentrics[2 * i + 1], w);
+    fl_interpolate3(camera_positions.data(), vertices, w, x);
+    points.insert(points.end(), x, x + 3);
+    corners.insert(corners.end(), vertices, vertices + 3);
+    on_surface.push_back(i);
+  }
+  const std::vector<float> lit = key_visibility(points, corners, direction);
+  std::vector<float> result(sample_triangles.size(), 1.0f);
+  for (std::size_t k = 0; k < on_surface.size(); ++k) result[on_surface[k]] = lit[k];
   return result;
 }
 

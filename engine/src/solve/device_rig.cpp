@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "facelab/error.h"
-#include "shared/shading.h"
 
 namespace facelab {
 
@@ -187,17 +186,8 @@ void DeviceRig::set_key_visibility(SurfaceSamples& samples, const std::array<flo
     key_occluders_ = std::make_unique<VertexVisibility>(rig_.triangles, rig_.vertex_count, opaque_);
   const std::vector<float> positions = evaluator_.read().camera_positions;
   key_occluders_->update(positions);
-  std::vector<float> points(3 * std::size_t(samples.count()));
-  std::vector<std::int32_t> corners(3 * std::size_t(samples.count()));
-  for (int s = 0; s < samples.count(); ++s) {
-    const int t = samples.triangles[s];
-    const int vertices[3] = {rig_.triangles[3 * t], rig_.triangles[3 * t + 1], rig_.triangles[3 * t + 2]};
-    float w[3];
-    fl_barycentric_weights(samples.barycentrics[2 * s], samples.barycentrics[2 * s + 1], w);
-    fl_interpolate3(positions.data(), vertices, w, &points[3 * std::size_t(s)]);
-    for (int k = 0; k < 3; ++k) corners[3 * std::size_t(s) + k] = vertices[k];
-  }
-  samples.key_visibility = key_occluders_->key_visibility(points, corners, direction);
+  samples.key_visibility =
+      key_occluders_->key_visibility(positions, rig_.triangles, samples.triangles, samples.barycentrics, direction);
 }
 
 DeviceFrameInputs DeviceRig::inputs(const Pose& pose, const Intrinsics& camera, const ShLight& light) const {
